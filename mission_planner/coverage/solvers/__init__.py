@@ -1,0 +1,46 @@
+"""GTSP solvers chosen by name: ``solve(problem, method="ortools", ...)``.
+
+Every solver is a plain function ``(problem, *, time_limit_s, seed, progress) -> GtspSolution``
+registered in ``SOLVERS``; the CLI's ``--solver`` choices are its keys.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from mission_planner.coverage.solvers import ortools
+from mission_planner.coverage.solvers.problem import (
+    GtspProblem,
+    GtspSolution,
+    ProgressCallback,
+    tour_cost,
+)
+from mission_planner.errors import InvalidOption
+
+__all__ = ["SOLVERS", "GtspProblem", "GtspSolution", "ProgressCallback", "solve", "tour_cost"]
+
+Solver = Callable[..., GtspSolution]
+
+SOLVERS: dict[str, Solver] = {
+    "ortools": ortools.solve,
+}
+
+
+def solve(
+    problem: GtspProblem,
+    method: str = "ortools",
+    *,
+    time_limit_s: float = 10.0,
+    seed: int = 0,
+    progress: ProgressCallback | None = None,
+) -> GtspSolution:
+    """Solve ``problem`` with the solver registered under ``method``."""
+    try:
+        solver = SOLVERS[method]
+    except KeyError:
+        raise InvalidOption(
+            f"unknown solver {method!r}; choose one of {', '.join(sorted(SOLVERS))}"
+        ) from None
+    if time_limit_s <= 0:
+        raise InvalidOption(f"time limit must be > 0 s, got {time_limit_s}")
+    return solver(problem, time_limit_s=time_limit_s, seed=seed, progress=progress)

@@ -1,0 +1,256 @@
+"""Value types of the coverage stage: poses, passes, path primitives and paths (metres, radians).
+
+Headings are counter-clockwise from +easting (the internal convention); compass headings exist
+only at the user and MAVLink boundaries. This module imports no algorithm module.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+__all__ = [
+    "COVERAGE",
+    "TRANSIT",
+    "Arc",
+    "Cell",
+    "Kind",
+    "Pass",
+    "Path",
+    "Pose",
+    "Segment",
+    "Straight",
+    "Tour",
+    "TourStep",
+]
+
+Kind = Literal["coverage", "transit"]
+COVERAGE: Kind = "coverage"
+TRANSIT: Kind = "transit"
+
+
+def _check_finite(name: str, *values: float) -> None:
+    for v in values:
+        if not math.isfinite(v):
+            raise ValueError(f"{name} must be finite, got {v!r}")
+
+
+@dataclass(frozen=True)
+class Pose:
+    """A planar pose: position in metres and heading in radians (CCW from +x)."""
+
+    x_m: float
+    y_m: float
+    heading_rad: float
+
+    def __post_init__(self) -> None:
+        _check_finite("Pose", self.x_m, self.y_m, self.heading_rad)
+
+    def as_array(self) -> np.ndarray:
+        return np.array([self.x_m, self.y_m, self.heading_rad])
+
+
+@dataclass(frozen=True)
+class Straight:
+    """Drive straight ahead from ``start`` for ``length_m`` metres."""
+
+    start: Pose
+    length_m: float
+    kind: Kind = TRANSIT
+
+    def __post_init__(self) -> None:
+        _check_finite("Straight.length_m", self.length_m)
+        if self.length_m < 0:
+            raise ValueError(f"Straight.length_m must be >= 0, got {self.length_m}")
+
+    def pose_at(self, s_m: float | np.ndarray) -> np.ndarray:
+        """Poses at arc lengths ``s_m`` along the segment, as an (..., 3) array."""
+        s = np.asarray(s_m, dtype=float)
+        h = self.start.heading_rad
+        x = self.start.x_m + s * math.cos(h)
+        y = self.start.y_m + s * math.sin(h)
+        return np.stack([x, y, np.full_like(s, h)], axis=-1)
+
+    @property
+    def end(self) -> Pose:
+        x, y, h = self.pose_at(self.length_m)
+        return Pose(float(x), float(y), float(h))
+
+
+@dataclass(frozen=True)
+class Arc:
+    """Turn on a circle of ``radius_m`` from ``start``: ``turn`` +1 is left (CCW), -1 right (CW).
+
+    ``angle_rad`` is the swept angle, >= 0; the arc length is ``radius_m * angle_rad``.
+    """
+
+    start: Pose
+    radius_m: float
+    turn: int
+    angle_rad: float
+    kind: Kind = TRANSIT
+
+    def __post_init__(self) -> None:
+        _check_finite("Arc", self.radius_m, self.angle_rad)
+        if self.radius_m <= 0:
+            raise ValueError(f"Arc.radius_m must be > 0, got {self.radius_m}")
+        if self.turn not in (1, -1):
+            raise ValueError(f"Arc.turn must be +1 (left) or -1 (right), got {self.turn}")
+        if self.angle_rad < 0:
+            raise ValueError(f"Arc.angle_rad must be >= 0, got {self.angle_rad}")
+
+    @property
+    def length_m(self) -> float:
+        return self.radius_m * self.angle_rad
+
+    @property
+    def center(self) -> tuple[float, float]:
+        h, r, d = self.start.heading_rad, self.radius_m, self.turn
+        return (self.start.x_m - d * r * math.sin(h), self.start.y_m + d * r * math.cos(h))
+
+    def pose_at(self, s_m: float | np.ndarray) -> np.ndarray:
+        """Poses at arc lengths ``s_m`` along the arc, as an (..., 3) array."""
+        s = np.asarray(s_m, dtype=float)
+        cx, cy = self.center
+        r, d = self.radius_m, self.turn
+        phi = self.start.heading_rad + d * s / r
+        x = cx + d * r * np.sin(phi)
+        y = cy - d * r * np.cos(phi)
+        return np.stack([x, y, phi], axis=-1)
+
+    @property
+    def end(self) -> Pose:
+        x, y, h = self.pose_at(self.length_m)
+        return Pose(float(x), float(y), float(h))
+
+
+Segment = Straight | Arc
+
+
+@dataclass(frozen=True)
+class Path:
+    """A continuous drivable path: straights and arcs, each tagged coverage or transit."""
+
+    segments: tuple[Segment, ...]
+
+    @property
+    def length_m(self) -> float:
+        return float(sum(s.length_m for s in self.segments))
+
+    def length_of(self, kind: Kind) -> float:
+        return float(sum(s.length_m for s in self.segments if s.kind == kind))
+
+    @property
+    def coverage_length_m(self) -> float:
+        return self.length_of(COVERAGE)
+
+    @property
+    def transit_length_m(self) -> float:
+        return self.length_of(TRANSIT)
+
+    @property
+    def start(self) -> Pose:
+        return self.segments[0].start
+
+    @property
+    def end(self) -> Pose:
+        return self.segments[-1].end
+
+    def runs(self) -> list[tuple[Kind, tuple[Segment, ...]]]:
+        """Consecutive segments of the same kind, grouped: [(kind, segments), ...]."""
+        out: list[tuple[Kind, list[Segment]]] = []
+        for seg in self.segments:
+            if out and out[-1][0] == seg.kind:
+                out[-1][1].append(seg)
+            else:
+                out.append((seg.kind, [seg]))
+        return [(k, tuple(segs)) for k, segs in out]
+
+    def sample(self, spacing_m: float, kind: Kind | None = None) -> list[np.ndarray]:
+        """Polylines (each an (N, 3) array of x, y, heading) every <= ``spacing_m`` along the path.
+
+        One polyline per run of consecutive segments of ``kind`` (all segments if None); each
+        includes the exact start and end of its run.
+        """
+        if spacing_m <= 0:
+            raise ValueError(f"spacing_m must be > 0, got {spacing_m}")
+        lines: list[np.ndarray] = []
+        for run_kind, segs in self.runs() if kind is not None else [(None, self.segments)]:
+            if kind is not None and run_kind != kind:
+                continue
+            pts = [sample_segment(segs[0], spacing_m)]
+            pts += [sample_segment(s, spacing_m)[1:] for s in segs[1:]]
+            lines.append(np.concatenate(pts))
+        return lines
+
+
+def sample_segment(seg: Segment, spacing_m: float) -> np.ndarray:
+    """Poses along one segment every <= ``spacing_m``, both ends included, as (N, 3)."""
+    n = max(1, math.ceil(seg.length_m / spacing_m))
+    return seg.pose_at(np.linspace(0.0, seg.length_m, n + 1))
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One boustrophedon cell: a polygon monotone in the sweep direction (shapely, metres)."""
+
+    index: int
+    polygon: object = field(repr=False)  # shapely Polygon; typed loosely to keep imports light
+
+
+@dataclass(frozen=True)
+class Pass:
+    """One pass: its covering segment from ``a`` to ``b`` (metres) and the strip width it covers.
+
+    Driven "up" means a -> b, "down" means b -> a.
+    """
+
+    index: int
+    cell_index: int
+    a: tuple[float, float]
+    b: tuple[float, float]
+    width_m: float
+
+    @property
+    def length_m(self) -> float:
+        return math.hypot(self.b[0] - self.a[0], self.b[1] - self.a[1])
+
+    @property
+    def heading_up_rad(self) -> float:
+        return math.atan2(self.b[1] - self.a[1], self.b[0] - self.a[0])
+
+    def entry(self, reverse: bool) -> Pose:
+        """Pose where the pass starts when driven up (``reverse`` False) or down."""
+        h = self.heading_up_rad
+        if reverse:
+            return Pose(self.b[0], self.b[1], h + math.pi)
+        return Pose(self.a[0], self.a[1], h)
+
+    def exit(self, reverse: bool) -> Pose:
+        """Pose where the pass ends when driven up (``reverse`` False) or down."""
+        h = self.heading_up_rad
+        if reverse:
+            return Pose(self.a[0], self.a[1], h + math.pi)
+        return Pose(self.b[0], self.b[1], h)
+
+
+@dataclass(frozen=True)
+class TourStep:
+    """One pass of a tour and the direction it is driven in."""
+
+    pass_index: int
+    reverse: bool
+
+
+@dataclass(frozen=True)
+class Tour:
+    """The solver's answer: passes in order with directions, from and back to ``start``."""
+
+    start: Pose
+    steps: tuple[TourStep, ...]
+    transit_length_m: float
+    status: Literal["optimal", "feasible"] = "feasible"
+    lower_bound_m: float | None = None
