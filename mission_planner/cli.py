@@ -1,0 +1,141 @@
+"""The `mission-planner` command: parse, call the library, print, exit 2 on any refusal."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+
+from mission_planner.coverage.solvers import SOLVERS
+from mission_planner.errors import InvalidOption, MissionPlannerError
+
+__all__ = ["build_parser", "main"]
+
+EXIT_REFUSED = 2
+
+
+def _lonlat(text: str) -> tuple[float, float]:
+    try:
+        lon, lat = (float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected LON,LAT in degrees, got {text!r}") from None
+    return lon, lat
+
+
+def _angle(text: str) -> float | None:
+    if text == "auto":
+        return None
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected 'auto' or degrees, got {text!r}") from None
+
+
+def _add_plan_command(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "plan",
+        help="plan a Dubins coverage path over a lake outline (GeoJSON)",
+        description="GeoJSON lake in; path.geojson, plan.json and plan.png out.",
+    )
+    p.add_argument("lake", help="GeoJSON file: Polygon/MultiPolygon/Feature(Collection), lon/lat")
+    p.add_argument("--swath-width", type=float, required=True, help="sensor swath width, m")
+    p.add_argument("--turn-radius", type=float, required=True, help="minimum turning radius, m")
+    p.add_argument("--out", default="out", help="output directory (default: out)")
+    p.add_argument("--angle", type=_angle, default=None, help="pass direction: 'auto' (default) or degrees CCW from east")
+    p.add_argument("--start", type=_lonlat, default=None, help="LON,LAT of the start/end point (default: shore nearest the first pass)")
+    p.add_argument("--solver", choices=sorted(SOLVERS), default="ortools", help="GTSP solver")
+    p.add_argument("--time-limit", type=float, default=10.0, help="solver time limit, s (default 10)")
+    p.add_argument("--seed", type=int, default=0, help="solver seed (default 0)")
+    p.add_argument("--speed", type=float, default=2.0, help="vehicle speed for the time estimate, m/s")
+    p.add_argument("--overwrite", action="store_true", help="replace existing files in --out")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON instead of a table")
+    p.add_argument("--quiet", action="store_true", help="no progress messages")
+    p.set_defaults(func=_run_plan)
+
+
+def _run_plan(args: argparse.Namespace) -> int:
+    from mission_planner.output import OutputSet, path_feature_collection, plan_to_json, plot_plan
+    from mission_planner.planner import plan
+
+    outputs = OutputSet(args.out, overwrite=args.overwrite)
+    for name in ("path.geojson", "plan.json", "plan.png"):
+        outputs.add(name, b"")
+    outputs.check_free()  # refuse before minutes of work, not after
+
+    def progress(stage: str, _fraction: float) -> None:
+        if not args.quiet:
+            print(f"  {stage} done", file=sys.stderr)
+
+    result = plan(
+        args.lake,
+        swath_width=args.swath_width,
+        turn_radius=args.turn_radius,
+        angle_deg=args.angle,
+        start_lonlat=args.start,
+        solver=args.solver,
+        time_limit_s=args.time_limit,
+        seed=args.seed,
+        speed_m_s=args.speed,
+        progress=progress,
+    )
+    outputs.add("path.geojson", json.dumps(path_feature_collection(result.path, result.area)))
+    outputs.add("plan.json", plan_to_json(result))
+    outputs.add("plan.png", plot_plan(result))
+    written = outputs.commit()
+    if args.json:
+        print(json.dumps(result.summary, indent=1))
+    else:
+        print(format_summary(result.summary))
+        print("wrote " + ", ".join(str(p) for p in written))
+    return 0
+
+
+def format_summary(s: dict) -> str:
+    """The plan's figures as an aligned two-column table."""
+    hours = s["estimated_time_s"] / 3600.0
+    status = "optimal" if s["solver_status"] == "optimal" else "best found"
+    bound = s.get("lower_bound_m")
+    rows = [
+        ("area", f"{s['area_km2']:.3f} km²"),
+        ("cells", f"{s['cells']}"),
+        ("passes", f"{s['passes']} at {s['sweep_angle_deg']:.1f}° CCW from east"),
+        ("coverage length", f"{s['coverage_length_m'] / 1000:.3f} km"),
+        ("transit length", f"{s['transit_length_m'] / 1000:.3f} km ({status}, {s['solver']})"),
+        ("transit lower bound", "none" if bound is None else f"{bound / 1000:.3f} km"),
+        ("total length", f"{s['total_length_m'] / 1000:.3f} km"),
+        ("estimated time", f"{hours:.2f} h at {s['speed_m_s']:g} m/s"),
+        ("verified coverage", f"{100 * s['coverage_fraction']:.3f} %"),
+    ]
+    width = max(len(k) for k, _ in rows)
+    return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="mission-planner",
+        description="Shortest Dubins coverage missions from a lake outline to the autopilot.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+    _add_plan_command(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse already printed its one-line usage error
+        return int(exc.code or 0) and EXIT_REFUSED
+    try:
+        return int(args.func(args))
+    except MissionPlannerError as exc:
+        print(f"mission-planner: error: {exc}", file=sys.stderr)
+        return EXIT_REFUSED
+    except KeyboardInterrupt:
+        print("mission-planner: interrupted; nothing was written", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,79 @@
+"""The GTSP of a coverage plan: two vertices per pass (driven up or down), Dubins transit weights.
+
+Vertex 0 is the start/end point; pass i driven up is vertex 1 + 2i and driven down 2 + 2i. The
+weight u -> v is the Dubins length from the exit pose of u to the entry pose of v; pass lengths
+are the same for every tour and are left out. The start point has no heading of its own: the
+vehicle leaves it facing the first pass's entry and comes back facing the start, which makes
+those transits real Dubins paths too.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from mission_planner.coverage.dubins import dubins_length_matrix, dubins_lengths
+from mission_planner.coverage.solvers.problem import GtspProblem
+from mission_planner.coverage.types import Pass, Pose, TourStep
+
+__all__ = [
+    "arrival_pose",
+    "build_problem",
+    "departure_pose",
+    "entry_exit_arrays",
+    "steps_from_tour",
+]
+
+
+def entry_exit_arrays(passes: list[Pass]) -> tuple[np.ndarray, np.ndarray]:
+    """Entry and exit poses of vertices 1..2n as (2n, 3) arrays (up then down for each pass)."""
+    a = np.array([p.a for p in passes], dtype=float).reshape(-1, 2)
+    b = np.array([p.b for p in passes], dtype=float).reshape(-1, 2)
+    h = np.arctan2(b[:, 1] - a[:, 1], b[:, 0] - a[:, 0])
+    n = len(passes)
+    entries = np.empty((2 * n, 3))
+    exits = np.empty((2 * n, 3))
+    entries[0::2] = np.column_stack([a, h])
+    exits[0::2] = np.column_stack([b, h])
+    entries[1::2] = np.column_stack([b, h + math.pi])
+    exits[1::2] = np.column_stack([a, h + math.pi])
+    return entries, exits
+
+
+def departure_pose(start_xy: tuple[float, float], target: Pose) -> Pose:
+    """The start point, facing the target's position."""
+    heading = math.atan2(target.y_m - start_xy[1], target.x_m - start_xy[0])
+    return Pose(start_xy[0], start_xy[1], heading)
+
+
+def arrival_pose(source: Pose, start_xy: tuple[float, float]) -> Pose:
+    """The start point, reached facing away from the source (the way a straight run arrives)."""
+    heading = math.atan2(start_xy[1] - source.y_m, start_xy[0] - source.x_m)
+    return Pose(start_xy[0], start_xy[1], heading)
+
+
+def build_problem(
+    passes: list[Pass], start_xy: tuple[float, float], turn_radius_m: float
+) -> GtspProblem:
+    """The dense GTSP over passes x {up, down} plus the start vertex."""
+    entries, exits = entry_exit_arrays(passes)
+    n_v = 2 * len(passes) + 1
+    weights = np.empty((n_v, n_v))
+    weights[1:, 1:] = dubins_length_matrix(exits, entries, turn_radius_m)
+    sx, sy = start_xy
+    to_entry = np.arctan2(entries[:, 1] - sy, entries[:, 0] - sx)
+    departures = np.column_stack([np.full(len(entries), sx), np.full(len(entries), sy), to_entry])
+    weights[0, 1:] = dubins_lengths(departures, entries, turn_radius_m)
+    from_exit = np.arctan2(sy - exits[:, 1], sx - exits[:, 0])
+    arrivals = np.column_stack([np.full(len(exits), sx), np.full(len(exits), sy), from_exit])
+    weights[1:, 0] = dubins_lengths(exits, arrivals, turn_radius_m)
+    weights[0, 0] = 0.0
+    np.fill_diagonal(weights, np.inf)  # never used: a vertex is visited once
+    clusters = (np.array([0]),) + tuple(np.array([1 + 2 * i, 2 + 2 * i]) for i in range(len(passes)))
+    return GtspProblem(weights=weights, clusters=clusters)
+
+
+def steps_from_tour(tour: np.ndarray) -> tuple[TourStep, ...]:
+    """Tour vertex ids (starting at vertex 0) as passes with directions."""
+    return tuple(TourStep(pass_index=(int(v) - 1) // 2, reverse=(int(v) - 1) % 2 == 1) for v in tour[1:])

@@ -1,0 +1,112 @@
+"""The Area: a lake in metres of its own UTM zone, remembering how to map back to lon/lat."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path as FilePath
+from typing import Any
+
+import numpy as np
+import shapely
+from pyproj import CRS, Transformer
+from pyproj.aoi import AreaOfInterest
+from pyproj.database import query_utm_crs_info
+from shapely.geometry import MultiPolygon, Polygon
+from shapely.geometry.base import BaseGeometry
+
+from mission_planner.geo.geojson_in import load_geojson, parse_lonlat_polygons
+
+__all__ = ["Area", "load_area", "utm_epsg_for"]
+
+
+def utm_epsg_for(lon: float, lat: float) -> int:
+    """EPSG code of the WGS84 UTM zone holding (lon, lat): 326zz north, 327zz south.
+
+    The zone is chosen once from the lake's centroid, so a lake straddling a zone border is
+    still planned in one frame (UTM stays accurate a few degrees past its zone edge).
+    """
+    infos = query_utm_crs_info(
+        datum_name="WGS 84",
+        area_of_interest=AreaOfInterest(lon, lat, lon, lat),
+    )
+    codes = sorted(
+        int(i.code) for i in infos if i.auth_name == "EPSG" and i.code[:3] in ("326", "327")
+    )
+    want = "327" if lat < 0 else "326"
+    for code in codes:
+        if str(code).startswith(want):
+            return code
+    zone = int((lon + 180.0) // 6.0) % 60 + 1  # pyproj knows no zone: fall back to the formula
+    return int(f"{want}{zone:02d}")
+
+
+@dataclass(frozen=True)
+class Area:
+    """A lake (or several) as a MultiPolygon in metres, with its CRS and the lon/lat original."""
+
+    polygon: MultiPolygon
+    epsg: int
+    lonlat: MultiPolygon = field(repr=False)
+    _to_lonlat: Transformer = field(repr=False, compare=False)
+    _from_lonlat: Transformer = field(repr=False, compare=False)
+
+    @classmethod
+    def from_lonlat(cls, lonlat: MultiPolygon, epsg: int | None = None) -> Area:
+        """Project a lon/lat MultiPolygon to the UTM zone of its centroid (or ``epsg``)."""
+        if epsg is None:
+            c = lonlat.centroid
+            epsg = utm_epsg_for(c.x, c.y)
+        crs = CRS.from_epsg(epsg)
+        forward = Transformer.from_crs(CRS.from_epsg(4326), crs, always_xy=True)
+        back = Transformer.from_crs(crs, CRS.from_epsg(4326), always_xy=True)
+        metric = shapely.transform(lonlat, lambda xy: np.column_stack(forward.transform(*xy.T)))
+        return cls(MultiPolygon(list(metric.geoms)), epsg, lonlat, back, forward)
+
+    @property
+    def crs(self) -> CRS:
+        return CRS.from_epsg(self.epsg)
+
+    @property
+    def area_m2(self) -> float:
+        return float(self.polygon.area)
+
+    def to_lonlat(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Metres of this area's CRS to lon/lat degrees (arrays in, arrays out)."""
+        lon, lat = self._to_lonlat.transform(np.asarray(x, float), np.asarray(y, float))
+        return np.asarray(lon), np.asarray(lat)
+
+    def from_lonlat_xy(self, lon: np.ndarray, lat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Lon/lat degrees to metres of this area's CRS."""
+        x, y = self._from_lonlat.transform(np.asarray(lon, float), np.asarray(lat, float))
+        return np.asarray(x), np.asarray(y)
+
+    def geometry_to_lonlat(self, geometry: BaseGeometry) -> BaseGeometry:
+        """Any shapely geometry in metres mapped to lon/lat."""
+        return shapely.transform(
+            geometry, lambda xy: np.column_stack(self.to_lonlat(xy[:, 0], xy[:, 1]))
+        )
+
+    def simplified(self, tolerance_m: float) -> MultiPolygon:
+        """A coarser outline that still contains the original (for decomposing, not for checks).
+
+        Shoreline detail finer than the swath footprint cannot change coverage, but the planner's
+        cost grows with vertices. Simplifying moves the boundary by at most ``tolerance_m``, so
+        growing the result by that much (mitred, to add no vertices) keeps every original point
+        inside; coverage is then always verified against the original outline.
+        """
+        if tolerance_m <= 0:
+            return self.polygon
+        coarse = shapely.simplify(self.polygon, tolerance_m, preserve_topology=True)
+        grown = shapely.buffer(coarse, tolerance_m, join_style="mitre", mitre_limit=2.0)
+        return _as_multipolygon(grown)
+
+
+def load_area(source: str | FilePath | dict[str, Any]) -> Area:
+    """Read, validate and project a lake outline (file path, GeoJSON text or dict)."""
+    return Area.from_lonlat(parse_lonlat_polygons(load_geojson(source)))
+
+
+def _as_multipolygon(geometry: BaseGeometry) -> MultiPolygon:
+    if isinstance(geometry, Polygon):
+        return MultiPolygon([geometry])
+    return MultiPolygon([g for g in geometry.geoms if isinstance(g, Polygon) and g.area > 0])

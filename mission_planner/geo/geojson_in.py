@@ -1,0 +1,160 @@
+"""Read a lake outline from GeoJSON and validate it, with errors that say what and where."""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Iterator
+from pathlib import Path as FilePath
+from typing import Any
+
+import shapely
+from shapely.geometry import MultiPolygon, Polygon
+
+from mission_planner.errors import InvalidGeometry
+
+__all__ = ["load_geojson", "parse_lonlat_polygons"]
+
+_POLYGON_TYPES = ("Polygon", "MultiPolygon")
+
+
+def load_geojson(source: str | FilePath | dict[str, Any]) -> dict[str, Any]:
+    """The GeoJSON object from a file path, a JSON string or an already parsed dict."""
+    if isinstance(source, dict):
+        return source
+    text_source = str(source)
+    if text_source.lstrip().startswith("{"):
+        text, where = text_source, "GeoJSON text"
+    else:
+        path = FilePath(source)
+        if not path.is_file():
+            raise InvalidGeometry(f"{path}: no such file")
+        text, where = path.read_text(encoding="utf-8"), str(path)
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise InvalidGeometry(
+            f"{where}: not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})"
+        ) from None
+    if not isinstance(data, dict):
+        raise InvalidGeometry(f"{where}: expected a GeoJSON object, got {type(data).__name__}")
+    return data
+
+
+def parse_lonlat_polygons(data: dict[str, Any]) -> MultiPolygon:
+    """All polygons of a GeoJSON object as one valid lon/lat MultiPolygon (holes = islands).
+
+    Accepts Polygon, MultiPolygon, Feature and FeatureCollection; several features are several
+    water bodies. Raises InvalidGeometry naming the feature, the ring and the coordinate.
+    """
+    polygons: list[Polygon] = []
+    for where, geometry in _geometries(data):
+        polygons.extend(_polygons_of(where, geometry))
+    if not polygons:
+        raise InvalidGeometry("the GeoJSON holds no polygon: nothing to cover")
+    merged = shapely.union_all(polygons)
+    parts = [merged] if isinstance(merged, Polygon) else list(getattr(merged, "geoms", []))
+    parts = [p for p in parts if isinstance(p, Polygon) and p.area > 0]
+    if not parts:
+        raise InvalidGeometry("the polygons have zero area: nothing to cover")
+    return MultiPolygon(parts)
+
+
+def _geometries(data: dict[str, Any]) -> Iterator[tuple[str, dict[str, Any]]]:
+    kind = data.get("type")
+    if kind == "FeatureCollection":
+        features = data.get("features")
+        if not isinstance(features, list) or not features:
+            raise InvalidGeometry("FeatureCollection has no features")
+        for i, feature in enumerate(features):
+            yield from _feature_geometry(f"feature {i}", feature)
+    elif kind == "Feature":
+        yield from _feature_geometry("feature 0", data)
+    elif kind in _POLYGON_TYPES:
+        yield "geometry", data
+    else:
+        raise InvalidGeometry(
+            f"unsupported GeoJSON type {kind!r}: expected Polygon, MultiPolygon, Feature "
+            "or FeatureCollection"
+        )
+
+
+def _feature_geometry(where: str, feature: Any) -> Iterator[tuple[str, dict[str, Any]]]:
+    if not isinstance(feature, dict) or feature.get("type") != "Feature":
+        raise InvalidGeometry(f"{where}: not a GeoJSON Feature")
+    geometry = feature.get("geometry")
+    if not isinstance(geometry, dict):
+        raise InvalidGeometry(f"{where}: has no geometry")
+    if geometry.get("type") not in _POLYGON_TYPES:
+        raise InvalidGeometry(
+            f"{where}: geometry is {geometry.get('type')!r}, not a Polygon or MultiPolygon "
+            "(a lake outline must be an area)"
+        )
+    yield where, geometry
+
+
+def _polygons_of(where: str, geometry: dict[str, Any]) -> list[Polygon]:
+    coords = geometry.get("coordinates")
+    if geometry["type"] == "Polygon":
+        return [_polygon(where, coords)]
+    if not isinstance(coords, list) or not coords:
+        raise InvalidGeometry(f"{where}: MultiPolygon has no polygons (empty geometry)")
+    return [_polygon(f"{where} polygon {i}", c) for i, c in enumerate(coords)]
+
+
+def _polygon(where: str, rings: Any) -> Polygon:
+    if not isinstance(rings, list) or not rings:
+        raise InvalidGeometry(f"{where}: empty polygon (no rings)")
+    checked = [_ring(f"{where} ring {i}", ring) for i, ring in enumerate(rings)]
+    polygon = Polygon(checked[0], checked[1:])
+    if polygon.area <= 0:
+        raise InvalidGeometry(f"{where}: zero area")
+    if not polygon.is_valid:
+        reason = shapely.is_valid_reason(polygon)
+        raise InvalidGeometry(f"{where}: invalid polygon: {_describe_invalid(reason)}")
+    return polygon
+
+
+def _ring(where: str, ring: Any) -> list[tuple[float, float]]:
+    if not isinstance(ring, list) or len(ring) == 0:
+        raise InvalidGeometry(f"{where}: empty ring")
+    points = [_position(f"{where} vertex {j}", p) for j, p in enumerate(ring)]
+    if len(points) < 4:
+        raise InvalidGeometry(f"{where}: a ring needs at least 4 positions, got {len(points)}")
+    if points[0] != points[-1]:
+        raise InvalidGeometry(
+            f"{where}: ring is not closed: first position {list(points[0])} differs from "
+            f"last {list(points[-1])} (GeoJSON rings repeat the first position at the end)"
+        )
+    return points
+
+
+def _position(where: str, p: Any) -> tuple[float, float]:
+    if (
+        not isinstance(p, list | tuple)
+        or len(p) < 2
+        or not all(isinstance(v, int | float) and not isinstance(v, bool) for v in p[:2])
+    ):
+        raise InvalidGeometry(f"{where}: position {p!r} is not [lon, lat]")
+    lon, lat = float(p[0]), float(p[1])
+    if not (math.isfinite(lon) and math.isfinite(lat)):
+        raise InvalidGeometry(f"{where}: position {[lon, lat]} is not finite")
+    if abs(lat) > 90 or abs(lon) > 180:
+        if abs(lon) <= 90 and abs(lat) <= 180:
+            hint = "lon and lat look swapped (GeoJSON order is [lon, lat])"
+        elif abs(lon) > 1000 or abs(lat) > 1000:
+            hint = "these look like projected metres; GeoJSON needs WGS84 lon/lat degrees"
+        else:
+            hint = "longitude must be within [-180, 180] and latitude within [-90, 90]"
+        raise InvalidGeometry(f"{where}: position [{lon}, {lat}] is out of range: {hint}")
+    return lon, lat
+
+
+def _describe_invalid(reason: str) -> str:
+    """Turn GEOS's 'Self-intersection[x y]' into words with the lon/lat of the problem."""
+    if "[" in reason and reason.endswith("]"):
+        what, _, at = reason[:-1].partition("[")
+        xy = at.split()
+        if len(xy) >= 2:
+            return f"{what.strip().lower()} at lon/lat [{xy[0]}, {xy[1]}]"
+    return reason

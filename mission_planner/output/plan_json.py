@@ -1,0 +1,79 @@
+"""plan.json: everything needed to rebuild the path and make a mission later (metres + CRS)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path as FilePath
+from typing import Any
+
+import numpy as np
+
+from mission_planner.coverage.types import Arc, Path, Pose, Segment, Straight
+from mission_planner.errors import InvalidOption
+
+__all__ = ["PLAN_FORMAT", "plan_to_json", "read_plan_json", "segment_from_json", "segment_to_json"]
+
+PLAN_FORMAT = "mission-planner/plan"
+PLAN_VERSION = 1
+
+
+def segment_to_json(seg: Segment) -> dict[str, Any]:
+    s = seg.start
+    base = {"kind": seg.kind, "x_m": s.x_m, "y_m": s.y_m, "heading_rad": s.heading_rad}
+    if isinstance(seg, Arc):
+        return base | {
+            "type": "arc",
+            "radius_m": seg.radius_m,
+            "turn": seg.turn,
+            "angle_rad": seg.angle_rad,
+        }
+    return base | {"type": "straight", "length_m": seg.length_m}
+
+
+def segment_from_json(d: dict[str, Any]) -> Segment:
+    start = Pose(float(d["x_m"]), float(d["y_m"]), float(d["heading_rad"]))
+    if d["type"] == "arc":
+        return Arc(start, float(d["radius_m"]), int(d["turn"]), float(d["angle_rad"]), d["kind"])
+    return Straight(start, float(d["length_m"]), d["kind"])
+
+
+def plan_to_json(plan: Any) -> str:
+    """Serialise a Plan (see mission_planner.planner.Plan)."""
+    area = plan.area
+    sx, sy = plan.tour.start.x_m, plan.tour.start.y_m
+    lon, lat = area.to_lonlat(np.array([sx]), np.array([sy]))
+    doc = {
+        "format": PLAN_FORMAT,
+        "version": PLAN_VERSION,
+        "crs": f"EPSG:{area.epsg}",
+        "parameters": {
+            "swath_width_m": plan.swath_width_m,
+            "turn_radius_m": plan.turn_radius_m,
+            "sweep_angle_deg": float(np.degrees(plan.sweep_angle_rad)),
+        },
+        "summary": plan.summary,
+        "timings_s": plan.timings_s,
+        "start": {"x_m": sx, "y_m": sy, "lon": float(lon[0]), "lat": float(lat[0])},
+        "passes": [
+            {"index": p.index, "cell": p.cell_index, "a": list(p.a), "b": list(p.b), "width_m": p.width_m}
+            for p in plan.passes
+        ],
+        "tour": [{"pass": s.pass_index, "reverse": s.reverse} for s in plan.tour.steps],
+        "path": [segment_to_json(s) for s in plan.path.segments],
+    }
+    return json.dumps(doc, indent=1)
+
+
+def read_plan_json(source: str | FilePath) -> tuple[Path, int, dict[str, Any]]:
+    """(path, EPSG code, whole document) from a plan.json written by ``plan_to_json``."""
+    try:
+        doc = json.loads(FilePath(source).read_text(encoding="utf-8"))
+    except (OSError, json.JSONDecodeError) as exc:
+        raise InvalidOption(f"{source}: cannot read plan.json ({exc})") from None
+    if not isinstance(doc, dict) or doc.get("format") != PLAN_FORMAT:
+        raise InvalidOption(f"{source}: not a mission-planner plan.json")
+    crs = str(doc["crs"])
+    if not crs.startswith("EPSG:"):
+        raise InvalidOption(f"{source}: unsupported crs {crs!r}")
+    path = Path(tuple(segment_from_json(d) for d in doc["path"]))
+    return path, int(crs.removeprefix("EPSG:")), doc

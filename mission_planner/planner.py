@@ -1,0 +1,228 @@
+"""plan(): the whole coverage pipeline, GeoJSON lake in, drivable verified path out.
+
+geo (validate, UTM) -> simplify -> decompose -> passes -> GTSP -> solve -> path -> verify.
+Each stage is a plain function of the previous one's value; this module only wires them and
+times them. It never prints: progress goes to the optional callback.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path as FilePath
+from typing import Any
+
+import numpy as np
+import shapely
+from shapely.geometry import Point
+from shapely.ops import nearest_points
+
+from mission_planner.coverage.decomposition import cells_as_polygons, decompose
+from mission_planner.coverage.dubins import dubins_lengths
+from mission_planner.coverage.graph import build_problem, steps_from_tour
+from mission_planner.coverage.passes import make_passes
+from mission_planner.coverage.solvers import solve
+from mission_planner.coverage.tour import tour_to_path
+from mission_planner.coverage.types import Cell, Pass, Path, Pose, Tour
+from mission_planner.errors import InvalidOption
+from mission_planner.geo import Area, load_area
+from mission_planner.verify import coverage_fraction
+
+__all__ = ["Plan", "choose_sweep_angle", "plan"]
+
+StageProgress = Callable[[str, float], None]
+
+#: Simplification tolerance as a fraction of the swath: far below the footprint.
+SIMPLIFY_FRACTION = 0.1
+
+
+@dataclass(frozen=True)
+class Plan:
+    """Everything a plan produced: the area, its passes, the tour, the path and its figures."""
+
+    area: Area
+    swath_width_m: float
+    turn_radius_m: float
+    sweep_angle_rad: float
+    cells: list[Cell] = field(repr=False)
+    passes: list[Pass] = field(repr=False)
+    tour: Tour = field(repr=False)
+    path: Path = field(repr=False)
+    summary: dict[str, Any] = field(default_factory=dict)
+    timings_s: dict[str, float] = field(default_factory=dict)
+
+
+def plan(
+    area_geojson: str | FilePath | dict[str, Any] | Area,
+    *,
+    swath_width: float,
+    turn_radius: float,
+    angle_deg: float | None = None,
+    start_lonlat: tuple[float, float] | None = None,
+    solver: str = "ortools",
+    time_limit_s: float = 10.0,
+    seed: int = 0,
+    speed_m_s: float = 2.0,
+    progress: StageProgress | None = None,
+) -> Plan:
+    """Plan the shortest Dubins coverage tour of a lake (all lengths in metres).
+
+    ``angle_deg`` is the pass direction, compass-free: degrees counter-clockwise from east;
+    None chooses it by the plan's cost estimate. ``start_lonlat`` defaults to the shore point
+    nearest the first pass's entry (where a boat would be launched).
+    """
+    timings: dict[str, float] = {}
+    clock = time.perf_counter()
+
+    def lap(stage: str) -> None:
+        nonlocal clock
+        now = time.perf_counter()
+        timings[stage] = timings.get(stage, 0.0) + now - clock
+        clock = now
+        if progress is not None:
+            progress(stage, 1.0)
+
+    _check_parameters(swath_width, turn_radius, time_limit_s, speed_m_s)
+    area = area_geojson if isinstance(area_geojson, Area) else load_area(area_geojson)
+    _check_fits(area, swath_width)
+    lap("geo")
+    outline = area.simplified(SIMPLIFY_FRACTION * swath_width)
+    lap("simplify")
+    if angle_deg is None:
+        sweep = choose_sweep_angle(area, swath_width, turn_radius)
+    else:
+        if not math.isfinite(angle_deg):
+            raise InvalidOption(f"--angle must be a number of degrees or 'auto', got {angle_deg}")
+        sweep = math.radians(angle_deg)
+    lap("angle")
+    mono = decompose(outline, sweep)
+    cells = cells_as_polygons(mono, sweep)
+    lap("decompose")
+    passes = make_passes(mono, swath_width, sweep)
+    lap("passes")
+    start_xy = _start_point(area, passes, start_lonlat)
+    problem = build_problem(passes, start_xy, turn_radius)
+    lap("graph")
+    solution = solve(problem, solver, time_limit_s=time_limit_s, seed=seed)
+    lap("solve")
+    tour = Tour(
+        start=Pose(start_xy[0], start_xy[1], 0.0),
+        steps=steps_from_tour(solution.tour),
+        transit_length_m=solution.cost,
+        status=solution.status,
+        lower_bound_m=solution.lower_bound,
+    )
+    path = tour_to_path(tour, passes, turn_radius)
+    lap("path")
+    covered, _ = coverage_fraction(area.polygon, path, swath_width)
+    lap("verify")
+    summary = {
+        "area_km2": area.area_m2 / 1e6,
+        "cells": len(cells),
+        "passes": len(passes),
+        "sweep_angle_deg": math.degrees(sweep) % 180.0,
+        "coverage_length_m": path.coverage_length_m,
+        "transit_length_m": path.transit_length_m,
+        "total_length_m": path.length_m,
+        "estimated_time_s": path.length_m / speed_m_s,
+        "speed_m_s": speed_m_s,
+        "coverage_fraction": covered,
+        "solver": solution.solver,
+        "solver_status": solution.status,
+        "lower_bound_m": solution.lower_bound,
+        "solve_time_s": solution.solve_time_s,
+        "outline_vertices": int(shapely.get_num_coordinates(area.polygon)),
+        "planning_vertices": int(shapely.get_num_coordinates(outline)),
+    }
+    return Plan(
+        area=area,
+        swath_width_m=swath_width,
+        turn_radius_m=turn_radius,
+        sweep_angle_rad=sweep,
+        cells=cells,
+        passes=passes,
+        tour=tour,
+        path=path,
+        summary=summary,
+        timings_s=timings,
+    )
+
+
+def choose_sweep_angle(
+    area: Area, swath_width_m: float, turn_radius_m: float, step_deg: float = 10.0
+) -> float:
+    """Pass direction (radians) minimising coverage length + passes x the turn between passes.
+
+    Scored on a coarse outline (tolerance half a swath): the estimate only ranks angles. A coarse
+    scan is refined once around the best angle.
+    """
+    coarse = area.simplified(0.5 * swath_width_m)
+    turn = _neighbour_turn_m(swath_width_m, turn_radius_m)
+
+    def cost(angle_deg: float) -> float:
+        sweep = math.radians(angle_deg)
+        passes = make_passes(decompose(coarse, sweep), swath_width_m, sweep)
+        return sum(p.length_m for p in passes) + len(passes) * turn
+
+    scan = np.arange(0.0, 180.0, step_deg)
+    best = min(scan, key=cost)
+    fine = best + np.arange(-step_deg / 2, step_deg / 2 + 1e-9, step_deg / 4)
+    return math.radians(float(min(fine, key=cost)) % 180.0)
+
+
+def _neighbour_turn_m(swath_width_m: float, turn_radius_m: float) -> float:
+    """Dubins length of the turn from one pass's end into the next, reversed, one swath over."""
+    a = np.array([[0.0, 0.0, math.pi / 2]])
+    b = np.array([[swath_width_m, 0.0, -math.pi / 2]])
+    return float(dubins_lengths(a, b, turn_radius_m)[0])
+
+
+def _start_point(
+    area: Area, passes: list[Pass], start_lonlat: tuple[float, float] | None
+) -> tuple[float, float]:
+    if start_lonlat is not None:
+        lon, lat = start_lonlat
+        if not (-180 <= lon <= 180 and -90 <= lat <= 90):
+            raise InvalidOption(f"--start {lon},{lat} is not a lon,lat position in degrees")
+        x, y = area.from_lonlat_xy(np.array([lon]), np.array([lat]))
+        return float(x[0]), float(y[0])
+    first = Point(passes[0].a)
+    shore = nearest_points(area.polygon.boundary, first)[0]
+    return float(shore.x), float(shore.y)
+
+
+def _check_parameters(
+    swath_width: float, turn_radius: float, time_limit_s: float, speed_m_s: float
+) -> None:
+    checks = [
+        (math.isfinite(swath_width) and swath_width > 0, f"--swath-width must be > 0 m, got {swath_width}"),
+        (math.isfinite(turn_radius) and turn_radius >= 0, f"--turn-radius must be >= 0 m, got {turn_radius}"),
+        (turn_radius <= 100_000, f"--turn-radius {turn_radius} m is absurd (over 100 km)"),
+        (math.isfinite(time_limit_s) and time_limit_s > 0, f"--time-limit must be > 0 s, got {time_limit_s}"),
+        (math.isfinite(speed_m_s) and speed_m_s > 0, f"--speed must be > 0 m/s, got {speed_m_s}"),
+    ]
+    for ok, message in checks:
+        if not ok:
+            raise InvalidOption(message)
+
+
+def _check_fits(area: Area, swath_width: float) -> None:
+    """A swath wider than the lake is a typo (feet for metres?), not a plan."""
+    across = min(
+        _rectangle_sides(shapely.minimum_rotated_rectangle(area.polygon))
+    )
+    if swath_width > across:
+        raise InvalidOption(
+            f"--swath-width {swath_width:g} m is wider than the lake ({across:.0f} m across "
+            "at its narrowest bounding width); check the units"
+        )
+
+
+def _rectangle_sides(rect: Any) -> tuple[float, float]:
+    xy = shapely.get_coordinates(rect)
+    if len(xy) < 4:
+        return (0.0, 0.0)
+    return (float(np.hypot(*(xy[1] - xy[0]))), float(np.hypot(*(xy[2] - xy[1]))))
+
