@@ -8,7 +8,7 @@ import sys
 from collections.abc import Sequence
 
 from mission_planner.coverage.solvers import SOLVERS
-from mission_planner.errors import InvalidOption, MissionPlannerError
+from mission_planner.errors import MissionPlannerError
 
 __all__ = ["build_parser", "main"]
 
@@ -42,14 +42,30 @@ def _add_plan_command(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--swath-width", type=float, required=True, help="sensor swath width, m")
     p.add_argument("--turn-radius", type=float, required=True, help="minimum turning radius, m")
     p.add_argument("--out", default="out", help="output directory (default: out)")
-    p.add_argument("--angle", type=_angle, default=None, help="pass direction: 'auto' (default) or degrees CCW from east")
-    p.add_argument("--start", type=_lonlat, default=None, help="LON,LAT of the start/end point (default: shore nearest the first pass)")
+    p.add_argument(
+        "--angle",
+        type=_angle,
+        default=None,
+        help="pass direction: 'auto' (default) or degrees CCW from east",
+    )
+    p.add_argument(
+        "--start",
+        type=_lonlat,
+        default=None,
+        help="LON,LAT of the start/end point (default: shore nearest the first pass)",
+    )
     p.add_argument("--solver", choices=sorted(SOLVERS), default="ortools", help="GTSP solver")
-    p.add_argument("--time-limit", type=float, default=10.0, help="solver time limit, s (default 10)")
+    p.add_argument(
+        "--time-limit", type=float, default=10.0, help="solver time limit, s (default 10)"
+    )
     p.add_argument("--seed", type=int, default=0, help="solver seed (default 0)")
-    p.add_argument("--speed", type=float, default=2.0, help="vehicle speed for the time estimate, m/s")
+    p.add_argument(
+        "--speed", type=float, default=2.0, help="vehicle speed for the time estimate, m/s"
+    )
     p.add_argument("--overwrite", action="store_true", help="replace existing files in --out")
-    p.add_argument("--json", action="store_true", help="print the summary as JSON instead of a table")
+    p.add_argument(
+        "--json", action="store_true", help="print the summary as JSON instead of a table"
+    )
     p.add_argument("--quiet", action="store_true", help="no progress messages")
     p.set_defaults(func=_run_plan)
 

@@ -44,7 +44,7 @@ class UploadTimeout(LinkError):
 
 
 class VehicleRejected(LinkError):
-    """The vehicle answered with a MISSION_ACK other than ACCEPTED (``result`` holds the enum name)."""
+    """The vehicle answered a MISSION_ACK other than ACCEPTED (``result``: the enum name)."""
 
     def __init__(self, message: str, result: str = "") -> None:
         super().__init__(message)

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 import shapely
-from shapely.geometry import Point
+from shapely.geometry import MultiPolygon, Point
 from shapely.ops import nearest_points
 
 from mission_planner.coverage.decomposition import cells_as_polygons, decompose
@@ -30,7 +30,7 @@ from mission_planner.errors import InvalidOption
 from mission_planner.geo import Area, load_area
 from mission_planner.verify import coverage_fraction
 
-__all__ = ["Plan", "choose_sweep_angle", "plan"]
+__all__ = ["Plan", "angle_cost_estimate", "choose_sweep_angle", "plan"]
 
 StageProgress = Callable[[str, float], None]
 
@@ -150,21 +150,28 @@ def plan(
     )
 
 
+def angle_cost_estimate(
+    outline: MultiPolygon, swath_width_m: float, turn_radius_m: float, angle_deg: float
+) -> float:
+    """Coverage length + passes x the turn between neighbouring passes, at one pass direction."""
+    sweep = math.radians(angle_deg)
+    passes = make_passes(decompose(outline, sweep), swath_width_m, sweep)
+    turn = _neighbour_turn_m(swath_width_m, turn_radius_m)
+    return sum(p.length_m for p in passes) + len(passes) * turn
+
+
 def choose_sweep_angle(
     area: Area, swath_width_m: float, turn_radius_m: float, step_deg: float = 10.0
 ) -> float:
-    """Pass direction (radians) minimising coverage length + passes x the turn between passes.
+    """Pass direction (radians) minimising ``angle_cost_estimate``.
 
     Scored on a coarse outline (tolerance half a swath): the estimate only ranks angles. A coarse
     scan is refined once around the best angle.
     """
     coarse = area.simplified(0.5 * swath_width_m)
-    turn = _neighbour_turn_m(swath_width_m, turn_radius_m)
 
     def cost(angle_deg: float) -> float:
-        sweep = math.radians(angle_deg)
-        passes = make_passes(decompose(coarse, sweep), swath_width_m, sweep)
-        return sum(p.length_m for p in passes) + len(passes) * turn
+        return angle_cost_estimate(coarse, swath_width_m, turn_radius_m, angle_deg)
 
     scan = np.arange(0.0, 180.0, step_deg)
     best = min(scan, key=cost)
@@ -197,10 +204,19 @@ def _check_parameters(
     swath_width: float, turn_radius: float, time_limit_s: float, speed_m_s: float
 ) -> None:
     checks = [
-        (math.isfinite(swath_width) and swath_width > 0, f"--swath-width must be > 0 m, got {swath_width}"),
-        (math.isfinite(turn_radius) and turn_radius >= 0, f"--turn-radius must be >= 0 m, got {turn_radius}"),
+        (
+            math.isfinite(swath_width) and swath_width > 0,
+            f"--swath-width must be > 0 m, got {swath_width}",
+        ),
+        (
+            math.isfinite(turn_radius) and turn_radius >= 0,
+            f"--turn-radius must be >= 0 m, got {turn_radius}",
+        ),
         (turn_radius <= 100_000, f"--turn-radius {turn_radius} m is absurd (over 100 km)"),
-        (math.isfinite(time_limit_s) and time_limit_s > 0, f"--time-limit must be > 0 s, got {time_limit_s}"),
+        (
+            math.isfinite(time_limit_s) and time_limit_s > 0,
+            f"--time-limit must be > 0 s, got {time_limit_s}",
+        ),
         (math.isfinite(speed_m_s) and speed_m_s > 0, f"--speed must be > 0 m/s, got {speed_m_s}"),
     ]
     for ok, message in checks:
@@ -210,9 +226,7 @@ def _check_parameters(
 
 def _check_fits(area: Area, swath_width: float) -> None:
     """A swath wider than the lake is a typo (feet for metres?), not a plan."""
-    across = min(
-        _rectangle_sides(shapely.minimum_rotated_rectangle(area.polygon))
-    )
+    across = min(_rectangle_sides(shapely.minimum_rotated_rectangle(area.polygon)))
     if swath_width > across:
         raise InvalidOption(
             f"--swath-width {swath_width:g} m is wider than the lake ({across:.0f} m across "
@@ -225,4 +239,3 @@ def _rectangle_sides(rect: Any) -> tuple[float, float]:
     if len(xy) < 4:
         return (0.0, 0.0)
     return (float(np.hypot(*(xy[1] - xy[0]))), float(np.hypot(*(xy[2] - xy[1]))))
-

@@ -8,16 +8,22 @@ from shapely.geometry.base import BaseGeometry
 
 from mission_planner.coverage.types import COVERAGE, Arc, Kind, Path, sample_segment
 
-__all__ = ["covered_region", "coverage_fraction", "path_lines"]
+__all__ = ["coverage_fraction", "covered_region", "path_lines"]
 
 
-def path_lines(path: Path, kind: Kind | None = COVERAGE, arc_step_m: float = 0.5) -> MultiLineString:
+def path_lines(
+    path: Path, kind: Kind | None = COVERAGE, arc_step_m: float = 0.5
+) -> MultiLineString:
     """The path's segments of ``kind`` (all if None) as polylines; arcs sampled every arc_step_m."""
     lines = []
     for seg in path.segments:
         if kind is not None and seg.kind != kind:
             continue
-        pts = sample_segment(seg, arc_step_m) if isinstance(seg, Arc) else seg.pose_at([0.0, seg.length_m])
+        pts = (
+            sample_segment(seg, arc_step_m)
+            if isinstance(seg, Arc)
+            else seg.pose_at([0.0, seg.length_m])
+        )
         lines.append(pts[:, :2])
     return MultiLineString(lines)
 

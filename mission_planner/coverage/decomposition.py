@@ -148,15 +148,15 @@ def _chain_cells(xs: np.ndarray, slabs: list[np.ndarray]) -> list[MonotoneCell]:
         bottom = t[:, [0, 2]].ravel()
         top = t[:, [1, 3]].ravel()
         keep = np.ones(len(x), dtype=bool)
-        same = (x[1:-1:2] == x[2::2]) & (bottom[1:-1:2] == bottom[2::2]) & (top[1:-1:2] == top[2::2])
+        same = (
+            (x[1:-1:2] == x[2::2]) & (bottom[1:-1:2] == bottom[2::2]) & (top[1:-1:2] == top[2::2])
+        )
         keep[2::2] = ~same
         out.append(MonotoneCell(index, x[keep], bottom[keep], top[keep]))
     return out
 
 
-def _overlaps(
-    left: np.ndarray, right: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _overlaps(left: np.ndarray, right: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Pairs (i, j) where interval left[i] and right[j] share a positive length, and the length."""
     if len(left) == 0 or len(right) == 0:
         empty = np.zeros(0, dtype=np.int64)

@@ -39,13 +39,17 @@ _TWO_PI = 2.0 * math.pi
 # An angle this close below 2*pi is a rounding error of 0 (e.g. a straight pass to a pose
 # dead ahead): without the snap it would add a spurious full loop.
 _ANGLE_SNAP = 1e-9
-# Slack on the feasibility tests (unit radius): tangent circles (LSR/RSL with a straight of
-# length 0) and CCC words at their distance limit must not fall out by one rounding error.
-_FEAS_TOL = 1e-9
+# Band (in squared unit-radius distance) around the two word boundaries where rounding decides:
+# circles that touch (LSR/RSL with a straight of length 0) and CCC centres exactly 4 apart.
+# Inside it the boundary is taken as exact (p = 0, resp. a straight-through middle circle).
+# Without it a rounding error of 1e-16 turns into an angle error of ~1e-8 through the square
+# root, which can wrap an arc of 0 into a full loop. Cost: a built path that falls in the band
+# may miss the end pose by up to ~sqrt(_BOUNDARY_TOL) * radius (3e-5 r).
+_BOUNDARY_TOL = 1e-9
 # Pairs per block in dubins_length_matrix: the temporaries (~50 arrays) then fit in L2 cache.
 _BLOCK_PAIRS = 32_768
-# Pieces shorter than this (metres) are left out of built paths.
-_DROP_M = 1e-12
+# Pieces shorter than this fraction of the radius are left out of built paths.
+_DROP_UNIT = 1e-12
 
 
 def _check_radius(radius_m: float) -> float:
@@ -97,18 +101,18 @@ def _left_words(
     # LSR: inner tangent from the start's left circle to the end's right circle; the straight
     # is the centre line turned left by atan2(2, p).
     wx, wy = d + sa + sb, -ca - cb
-    inner_sq = wx * wx + wy * wy
-    p = np.sqrt(np.maximum(inner_sq - 4.0, 0.0))
+    excess = wx * wx + wy * wy - 4.0  # centre distance^2 - 2^2 = p^2
+    p = np.where(excess > _BOUNDARY_TOL, np.sqrt(np.maximum(excess, 0.0)), 0.0)
     psi = np.arctan2(wy * p + 2.0 * wx, wx * p - 2.0 * wy)
-    yield _mod2pi(psi - a), p, _mod2pi(psi - b), inner_sq >= 4.0 - _FEAS_TOL
+    yield _mod2pi(psi - a), p, _mod2pi(psi - b), excess >= -_BOUNDARY_TOL
 
     # LRL: a right circle tangent to both left circles (centres 4 apart at most). Its centre
     # sits at angle g = acos(L / 4) to the left of the centre line; the middle arc is pi + 2g.
-    ratio = centre * 0.25
-    g = np.arccos(np.minimum(ratio, 1.0))
+    beyond = centre * centre - 16.0
+    g = np.where(beyond < -_BOUNDARY_TOL, np.arccos(np.minimum(centre * 0.25, 1.0)), 0.0)
     psi = phi + g + 0.5 * math.pi  # heading where the first arc meets the middle one
     p = math.pi + 2.0 * g
-    yield _mod2pi(psi - a), p, _mod2pi(b - psi + p), ratio <= 1.0 + _FEAS_TOL
+    yield _mod2pi(psi - a), p, _mod2pi(b - psi + p), beyond <= _BOUNDARY_TOL
 
 
 def _with_trig(poses: np.ndarray) -> np.ndarray:
@@ -189,7 +193,7 @@ def dubins_length_matrix(
     max_chunk: int = 2_000_000,
     workers: int | None = None,
 ) -> np.ndarray:
-    """All-pairs shortest Dubins lengths (metres): ``out[i, j]`` from ``exits[i]`` to ``entries[j]``.
+    """All-pairs shortest Dubins lengths (metres), ``out[i, j]`` from exit i to entry j.
 
     ``exits`` is (m, 3), ``entries`` (k, 3); the result is (m, k) float64 and equals
     :func:`dubins_lengths` pair by pair. At most ``max_chunk`` pairs are evaluated at once,
@@ -234,18 +238,22 @@ def dubins_length_matrix(
 def _build(
     start: Pose, word: str, tpq: tuple[float, float, float], radius_m: float, kind: Kind
 ) -> tuple[Segment, ...]:
+    """Chain the word's pieces from ``start``, dropping empty ones (merging the two arcs of a
+    CSC word whose straight vanished and whose turns agree: they lie on one circle)."""
     segs: list[Segment] = []
-    pose = start
     for letter, unit_len in zip(word, tpq, strict=True):
-        if unit_len * radius_m < _DROP_M:
+        if unit_len <= _DROP_UNIT:
             continue
-        seg: Segment
+        prev = segs[-1] if segs else None
+        pose = prev.end if prev is not None else start
         if letter == "S":
-            seg = Straight(pose, unit_len * radius_m, kind)
+            segs.append(Straight(pose, unit_len * radius_m, kind))
+            continue
+        turn = 1 if letter == "L" else -1
+        if isinstance(prev, Arc) and prev.turn == turn:
+            segs[-1] = Arc(prev.start, radius_m, turn, prev.angle_rad + unit_len, kind)
         else:
-            seg = Arc(pose, radius_m, 1 if letter == "L" else -1, unit_len, kind)
-        segs.append(seg)
-        pose = seg.end
+            segs.append(Arc(pose, radius_m, turn, unit_len, kind))
     return tuple(segs)
 
 
@@ -264,7 +272,7 @@ def dubins_paths(
     if r == 0.0:
         dx, dy = end.x_m - start.x_m, end.y_m - start.y_m
         dist = math.hypot(dx, dy)
-        if dist < _DROP_M:
+        if dist == 0.0:
             return [(0.0, ())]
         return [(dist, (Straight(Pose(start.x_m, start.y_m, math.atan2(dy, dx)), dist, kind),))]
     pair = _canonical(_with_trig(start.as_array()[None]), _with_trig(end.as_array()[None]), r)

@@ -70,10 +70,14 @@ def build_problem(
     weights[1:, 0] = dubins_lengths(exits, arrivals, turn_radius_m)
     weights[0, 0] = 0.0
     np.fill_diagonal(weights, np.inf)  # never used: a vertex is visited once
-    clusters = (np.array([0]),) + tuple(np.array([1 + 2 * i, 2 + 2 * i]) for i in range(len(passes)))
+    clusters = (np.array([0]),) + tuple(
+        np.array([1 + 2 * i, 2 + 2 * i]) for i in range(len(passes))
+    )
     return GtspProblem(weights=weights, clusters=clusters)
 
 
 def steps_from_tour(tour: np.ndarray) -> tuple[TourStep, ...]:
     """Tour vertex ids (starting at vertex 0) as passes with directions."""
-    return tuple(TourStep(pass_index=(int(v) - 1) // 2, reverse=(int(v) - 1) % 2 == 1) for v in tour[1:])
+    return tuple(
+        TourStep(pass_index=(int(v) - 1) // 2, reverse=(int(v) - 1) % 2 == 1) for v in tour[1:]
+    )

@@ -107,11 +107,13 @@ def _polygon(where: str, rings: Any) -> Polygon:
         raise InvalidGeometry(f"{where}: empty polygon (no rings)")
     checked = [_ring(f"{where} ring {i}", ring) for i, ring in enumerate(rings)]
     polygon = Polygon(checked[0], checked[1:])
-    if polygon.area <= 0:
-        raise InvalidGeometry(f"{where}: zero area")
     if not polygon.is_valid:
         reason = shapely.is_valid_reason(polygon)
+        if polygon.convex_hull.area <= 0:  # collinear: GEOS calls it a self-intersection
+            raise InvalidGeometry(f"{where}: zero area (all vertices on one line)")
         raise InvalidGeometry(f"{where}: invalid polygon: {_describe_invalid(reason)}")
+    if polygon.area <= 0:
+        raise InvalidGeometry(f"{where}: zero area")
     return polygon
 
 

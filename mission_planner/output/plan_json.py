@@ -55,7 +55,13 @@ def plan_to_json(plan: Any) -> str:
         "timings_s": plan.timings_s,
         "start": {"x_m": sx, "y_m": sy, "lon": float(lon[0]), "lat": float(lat[0])},
         "passes": [
-            {"index": p.index, "cell": p.cell_index, "a": list(p.a), "b": list(p.b), "width_m": p.width_m}
+            {
+                "index": p.index,
+                "cell": p.cell_index,
+                "a": list(p.a),
+                "b": list(p.b),
+                "width_m": p.width_m,
+            }
             for p in plan.passes
         ],
         "tour": [{"pass": s.pass_index, "reverse": s.reverse} for s in plan.tour.steps],

@@ -8,10 +8,10 @@ from typing import Any
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.collections import LineCollection  # noqa: E402
+import matplotlib.pyplot as plt
+from matplotlib.collections import LineCollection
 
-from mission_planner.output.path_geojson import run_polylines  # noqa: E402
+from mission_planner.output.path_geojson import run_polylines
 
 __all__ = ["plot_plan"]
 
@@ -37,7 +37,8 @@ def plot_plan(plan: Any, *, dpi: int = 150) -> bytes:
     s = plan.summary
     ax.set_title(
         f"{s['passes']} passes in {s['cells']} cells, total {s['total_length_m'] / 1000:.2f} km "
-        f"(transit {s['transit_length_m'] / 1000:.2f} km), coverage {100 * s['coverage_fraction']:.2f} %",
+        f"(transit {s['transit_length_m'] / 1000:.2f} km), "
+        f"coverage {100 * s['coverage_fraction']:.2f} %",
         fontsize=10,
     )
     ax.set_xlabel(f"easting m (EPSG:{plan.area.epsg})")

@@ -1,4 +1,4 @@
-"""GTSP through OR-Tools routing: one mandatory disjunction per cluster (the only OR-Tools import)."""
+"""GTSP through OR-Tools routing, one mandatory disjunction per cluster (sole OR-Tools import)."""
 
 from __future__ import annotations
 

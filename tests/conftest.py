@@ -1,0 +1,31 @@
+"""Shared fixtures: where the project's and the shared lakes are, skipping when absent."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+GEODATA = ROOT / "geodata"
+SHARED = ROOT.parent / "shared"
+SHARED_GEODATA = SHARED / "geodata"
+
+SHARED_LAKES = (
+    sorted(p.stem for p in SHARED_GEODATA.glob("*.geojson")) if SHARED_GEODATA.is_dir() else []
+)
+
+
+def shared_lake(name: str) -> Path:
+    """Path of a lake in ../shared/geodata, or skip the test saying why."""
+    path = SHARED_GEODATA / f"{name}.geojson"
+    if not path.is_file():
+        pytest.skip(
+            f"../shared/geodata/{name}.geojson is not present (needs the shared data folder)"
+        )
+    return path
+
+
+@pytest.fixture
+def sample_lake() -> Path:
+    return GEODATA / "sample_lake.geojson"

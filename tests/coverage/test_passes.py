@@ -1,0 +1,71 @@
+"""Passes: no wider than the swath, and their segments cover every point of their cell."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+import shapely
+from shapely.geometry import LineString, MultiPolygon, Polygon, box
+
+from mission_planner.coverage.decomposition import decompose
+from mission_planner.coverage.passes import make_passes
+from mission_planner.geo import load_area
+from tests.conftest import GEODATA, SHARED_LAKES, shared_lake
+
+
+def _covered(passes, swath):
+    return shapely.union_all(
+        shapely.buffer([LineString([p.a, p.b]) for p in passes], swath / 2, quad_segs=32)
+    )
+
+
+def test_rectangle_passes_are_even_and_exact():
+    poly = MultiPolygon([box(0, 0, 100, 40)])
+    passes = make_passes(decompose(poly, math.pi / 2), 30.0, math.pi / 2)
+    assert len(passes) == 4
+    assert all(p.width_m == pytest.approx(25.0) for p in passes)
+    xs = sorted(p.a[0] for p in passes)
+    assert xs == pytest.approx([12.5, 37.5, 62.5, 87.5])
+    # the segment stops where the half-swath disc still reaches the corners: y in [r', 40 - r']
+    reach = math.sqrt(15.0**2 - 12.5**2)
+    for p in passes:
+        lo, hi = sorted((p.a[1], p.b[1]))
+        assert lo == pytest.approx(reach) and hi == pytest.approx(40 - reach)
+    assert poly.difference(_covered(passes, 30.0)).area < 1e-3
+
+
+def test_segments_are_no_longer_than_needed():
+    # shortening a pass by 1 m at either end must uncover part of its strip
+    tri = MultiPolygon([Polygon([(0, 0), (60, 0), (30, 80)])])
+    passes = make_passes(decompose(tri, math.pi / 2), 20.0, math.pi / 2)
+    for p in passes:
+        strip = box(p.a[0] - p.width_m / 2, -1, p.a[0] + p.width_m / 2, 81).intersection(tri)
+        full = strip.difference(_covered([p], 20.0)).area
+        assert full < 1e-3 * strip.area
+        dy = 1.0 if p.b[1] > p.a[1] else -1.0
+        shorter = type(p)(p.index, p.cell_index, (p.a[0], p.a[1] + dy), p.b, p.width_m)
+        assert strip.difference(_covered([shorter], 20.0)).area > 1e-3
+
+
+@pytest.mark.parametrize("swath", [60.0, 285.0])
+def test_sample_lake_fully_covered(swath):
+    area = load_area(GEODATA / "sample_lake.geojson")
+    outline = area.simplified(0.1 * swath)
+    angle = math.radians(70.0)
+    passes = make_passes(decompose(outline, angle), swath, angle)
+    assert all(p.width_m <= swath + 1e-9 for p in passes)
+    missed = area.polygon.difference(_covered(passes, swath)).area
+    assert missed / area.area_m2 < 1e-4
+
+
+@pytest.mark.parametrize("lake", SHARED_LAKES or ["lake_murray_sc"])
+@pytest.mark.parametrize("swath", [285.0, 60.0])
+def test_every_shared_lake_is_covered(lake, swath):
+    """>= 99.5 % of the original outline within half a swath of the passes (the plan's claim)."""
+    area = load_area(shared_lake(lake))
+    outline = area.simplified(0.1 * swath)
+    angle = math.radians(11.0)
+    passes = make_passes(decompose(outline, angle), swath, angle)
+    covered = area.polygon.intersection(_covered(passes, swath)).area / area.area_m2
+    assert covered >= 0.995

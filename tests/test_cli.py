@@ -1,0 +1,159 @@
+"""The `mission-planner plan` command: outputs, summary, and refusals with exit code 2."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from mission_planner.cli import main
+from tests.conftest import GEODATA
+
+SAMPLE = str(GEODATA / "sample_lake.geojson")
+FAST = ["--swath-width", "60", "--turn-radius", "25", "--time-limit", "1", "--quiet"]
+
+
+def test_plan_writes_every_output(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["plan", SAMPLE, *FAST, "--out", str(out)]) == 0
+    table = capsys.readouterr().out
+    for label in (
+        "area",
+        "cells",
+        "passes",
+        "coverage length",
+        "transit length",
+        "total length",
+        "estimated time",
+        "verified coverage",
+    ):
+        assert label in table
+    assert sorted(p.name for p in out.iterdir()) == ["path.geojson", "plan.json", "plan.png"]
+    doc = json.loads((out / "plan.json").read_text())
+    for key in (
+        "total_length_m",
+        "coverage_length_m",
+        "transit_length_m",
+        "coverage_fraction",
+        "cells",
+        "passes",
+        "solve_time_s",
+    ):
+        assert key in doc["summary"]
+    assert doc["crs"] == "EPSG:32617"
+    fc = json.loads((out / "path.geojson").read_text())
+    kinds = {f["properties"]["kind"] for f in fc["features"]}
+    assert kinds == {"coverage", "transit"}
+    for f in fc["features"]:
+        assert f["geometry"]["type"] == "LineString"
+        lon, lat = f["geometry"]["coordinates"][0]
+        assert -82 < lon < -81 and 34 < lat < 35
+    cover = sum(
+        f["properties"]["length_m"] for f in fc["features"] if f["properties"]["kind"] == "coverage"
+    )
+    assert cover == pytest.approx(doc["summary"]["coverage_length_m"], rel=1e-6)
+    assert (out / "plan.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_plan_json_rebuilds_the_path(tmp_path):
+    from mission_planner.output import read_plan_json
+    from mission_planner.testing.checks import check_path
+
+    out = tmp_path / "o"
+    assert main(["plan", SAMPLE, *FAST, "--out", str(out)]) == 0
+    path, epsg, doc = read_plan_json(out / "plan.json")
+    assert epsg == 32617
+    assert path.length_m == pytest.approx(doc["summary"]["total_length_m"], rel=1e-9)
+    check_path(path, 25.0)
+
+
+def test_existing_outputs_are_not_overwritten(tmp_path, capsys):
+    out = tmp_path / "o"
+    out.mkdir()
+    (out / "plan.json").write_text("mine")
+    assert main(["plan", SAMPLE, *FAST, "--out", str(out)]) == 2
+    assert "would overwrite plan.json" in capsys.readouterr().err
+    assert (out / "plan.json").read_text() == "mine"
+    assert sorted(p.name for p in out.iterdir()) == ["plan.json"]
+    assert main(["plan", SAMPLE, *FAST, "--out", str(out), "--overwrite"]) == 0
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--swath-width", "0", "--turn-radius", "10"], "swath-width must be > 0"),
+        (["--swath-width", "60", "--turn-radius", "-3"], "turn-radius must be >= 0"),
+        (["--swath-width", "90000", "--turn-radius", "10"], "wider than the lake"),
+        (
+            ["--swath-width", "60", "--turn-radius", "10", "--time-limit", "0"],
+            "time-limit must be > 0",
+        ),
+    ],
+)
+def test_bad_parameters_exit_2_with_one_line(tmp_path, capsys, args, message):
+    out = tmp_path / "o"
+    assert main(["plan", SAMPLE, *args, "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and len(err.splitlines()) == 1 and "Traceback" not in err
+    assert not out.exists()
+
+
+def test_bad_geometry_exit_2(tmp_path, capsys):
+    bad = tmp_path / "bad.geojson"
+    bad.write_text(
+        json.dumps(
+            {
+                "type": "Polygon",
+                "coordinates": [
+                    [[-81.4, 34.1], [-81.39, 34.11], [-81.39, 34.1], [-81.4, 34.11], [-81.4, 34.1]]
+                ],
+            }
+        )
+    )
+    out = tmp_path / "o"
+    assert main(["plan", str(bad), *FAST, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "self-intersection at lon/lat" in err
+    assert not out.exists()
+
+
+def test_unparseable_json_exit_2(tmp_path, capsys):
+    bad = tmp_path / "bad.geojson"
+    bad.write_text("{not json")
+    assert main(["plan", str(bad), *FAST, "--out", str(tmp_path / "o")]) == 2
+    assert "not valid JSON (line 1" in capsys.readouterr().err
+
+
+def test_argparse_errors_exit_2(capsys):
+    assert main(["plan", SAMPLE, "--swath-width", "abc", "--turn-radius", "1"]) == 2
+    assert main(["plan", SAMPLE, "--swath-width", "60", "--turn-radius", "5", "--start", "x"]) == 2
+
+
+def test_console_script_runs(tmp_path):
+    """The installed entry point, as a user runs it."""
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "mission_planner.cli",
+            "plan",
+            str(GEODATA / "thesis_wrap.geojson"),
+            "--swath-width",
+            "10",
+            "--turn-radius",
+            "15",
+            "--time-limit",
+            "1",
+            "--quiet",
+            "--json",
+            "--out",
+            str(tmp_path / "o"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout)["coverage_fraction"] >= 0.995

@@ -1,0 +1,108 @@
+"""The library's front door, plan(), end to end on the sample lakes and a real one."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from mission_planner import InvalidGeometry, InvalidOption
+from mission_planner.geo import load_area
+from mission_planner.planner import angle_cost_estimate, choose_sweep_angle, plan
+from mission_planner.testing.checks import (
+    check_path,
+    check_path_drives_passes,
+    check_tour_visits_every_pass,
+)
+from mission_planner.verify import coverage_fraction
+from tests.conftest import GEODATA, shared_lake
+
+
+def _check_plan(result, swath, radius):
+    check_tour_visits_every_pass(result.tour, result.passes)
+    check_path(result.path, radius)
+    check_path_drives_passes(result.path, result.tour, result.passes)
+    s = result.summary
+    assert s["coverage_fraction"] >= 0.995
+    assert s["total_length_m"] == pytest.approx(s["coverage_length_m"] + s["transit_length_m"])
+    assert s["passes"] == len(result.passes) and s["cells"] == len(result.cells)
+    # the figure printed is the independent check, recomputed here from scratch
+    again, _ = coverage_fraction(result.area.polygon, result.path, swath)
+    assert again == pytest.approx(s["coverage_fraction"])
+
+
+@pytest.mark.parametrize("name", ["sample_lake", "thesis_wrap", "thesis_two_holes"])
+def test_sample_lakes_plan_and_verify(name):
+    swath, radius = (60.0, 25.0) if name == "sample_lake" else (10.0, 15.0)
+    result = plan(
+        GEODATA / f"{name}.geojson", swath_width=swath, turn_radius=radius, time_limit_s=1.0
+    )
+    _check_plan(result, swath, radius)
+
+
+def test_fixed_angle_gives_passes_in_that_direction():
+    result = plan(
+        GEODATA / "sample_lake.geojson",
+        swath_width=60,
+        turn_radius=25,
+        angle_deg=30.0,
+        time_limit_s=1.0,
+    )
+    for p in result.passes[:5]:
+        h = math.degrees(p.heading_up_rad) % 180.0
+        assert h == pytest.approx(30.0, abs=1e-6)
+
+
+def test_auto_angle_minimises_the_estimate_over_a_scan():
+    area = load_area(GEODATA / "sample_lake.geojson")
+    chosen = math.degrees(choose_sweep_angle(area, 60.0, 25.0))
+    coarse = area.simplified(30.0)
+    best = angle_cost_estimate(coarse, 60.0, 25.0, chosen)
+    assert all(best <= angle_cost_estimate(coarse, 60.0, 25.0, a) + 1e-6 for a in range(0, 180, 10))
+
+
+def test_start_point_is_used():
+    result = plan(
+        GEODATA / "sample_lake.geojson",
+        swath_width=60,
+        turn_radius=25,
+        start_lonlat=(-81.40, 34.245),
+        time_limit_s=1.0,
+    )
+    lon, lat = result.area.to_lonlat([result.path.start.x_m], [result.path.start.y_m])
+    assert (lon[0], lat[0]) == pytest.approx((-81.40, 34.245), abs=1e-9)
+
+
+def test_plan_accepts_geojson_dict():
+    data = json.loads((GEODATA / "thesis_wrap.geojson").read_text())
+    result = plan(data, swath_width=10, turn_radius=15, time_limit_s=1.0)
+    assert result.summary["passes"] > 0
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"swath_width": 0, "turn_radius": 10}, "swath-width must be > 0"),
+        ({"swath_width": -5, "turn_radius": 10}, "swath-width must be > 0"),
+        ({"swath_width": 60, "turn_radius": -1}, "turn-radius must be >= 0"),
+        ({"swath_width": 60, "turn_radius": 1e7}, "absurd"),
+        ({"swath_width": 50_000, "turn_radius": 10}, "wider than the lake"),
+        ({"swath_width": 60, "turn_radius": 10, "speed_m_s": 0}, "speed must be > 0"),
+        ({"swath_width": 60, "turn_radius": 10, "solver": "magic"}, "unknown solver 'magic'"),
+    ],
+)
+def test_bad_parameters(kwargs, message):
+    with pytest.raises(InvalidOption, match=message):
+        plan(GEODATA / "sample_lake.geojson", **kwargs)
+
+
+def test_missing_file():
+    with pytest.raises(InvalidGeometry, match="no such file"):
+        plan(GEODATA / "nope.geojson", swath_width=60, turn_radius=10)
+
+
+def test_real_lake_murray_at_thesis_swath():
+    """Lake Murray, full 13,500-vertex outline, at the thesis's 285 m swath."""
+    result = plan(shared_lake("lake_murray_sc"), swath_width=285, turn_radius=30, time_limit_s=5.0)
+    _check_plan(result, 285.0, 30.0)
