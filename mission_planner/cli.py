@@ -56,6 +56,11 @@ def _add_plan_command(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--solver", choices=sorted(SOLVERS), default="ortools", help="GTSP solver")
     p.add_argument(
+        "--graph",
+        default="complete",
+        help="graph reduction: complete, specified, alternating, restricted:Z, or A+restricted:Z",
+    )
+    p.add_argument(
         "--time-limit", type=float, default=10.0, help="solver time limit, s (default 10)"
     )
     p.add_argument("--seed", type=int, default=0, help="solver seed (default 0)")
@@ -90,6 +95,7 @@ def _run_plan(args: argparse.Namespace) -> int:
         angle_deg=args.angle,
         start_lonlat=args.start,
         solver=args.solver,
+        graph=args.graph,
         time_limit_s=args.time_limit,
         seed=args.seed,
         speed_m_s=args.speed,

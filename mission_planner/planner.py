@@ -23,10 +23,11 @@ from mission_planner.coverage.decomposition import cells_as_polygons, decompose
 from mission_planner.coverage.dubins import dubins_lengths
 from mission_planner.coverage.graph import build_problem, steps_from_tour
 from mission_planner.coverage.passes import make_passes
+from mission_planner.coverage.reductions import parse_graph, reduce
 from mission_planner.coverage.solvers import solve
 from mission_planner.coverage.tour import tour_to_path
 from mission_planner.coverage.types import Cell, Pass, Path, Pose, Tour
-from mission_planner.errors import InvalidOption
+from mission_planner.errors import InfeasiblePlan, InvalidOption, SolverGaveUp
 from mission_planner.geo import Area, load_area
 from mission_planner.verify import coverage_fraction
 
@@ -62,6 +63,7 @@ def plan(
     angle_deg: float | None = None,
     start_lonlat: tuple[float, float] | None = None,
     solver: str = "ortools",
+    graph: str = "complete",
     time_limit_s: float = 10.0,
     seed: int = 0,
     speed_m_s: float = 2.0,
@@ -85,6 +87,7 @@ def plan(
             progress(stage, 1.0)
 
     _check_parameters(swath_width, turn_radius, time_limit_s, speed_m_s)
+    parse_graph(graph)  # a typo in --graph fails before any work
     area = area_geojson if isinstance(area_geojson, Area) else load_area(area_geojson)
     _check_fits(area, swath_width)
     lap("geo")
@@ -104,8 +107,18 @@ def plan(
     lap("passes")
     start_xy = _start_point(area, passes, start_lonlat)
     problem = build_problem(passes, start_xy, turn_radius)
+    if graph != "complete":
+        problem = reduce(problem, graph)
     lap("graph")
-    solution = solve(problem, solver, time_limit_s=time_limit_s, seed=seed)
+    try:
+        solution = solve(problem, solver, time_limit_s=time_limit_s, seed=seed)
+    except SolverGaveUp as exc:
+        if graph == "complete":
+            raise
+        raise InfeasiblePlan(
+            f"--graph {graph}: no tour found in the reduced graph ({exc}); "
+            "use a larger Z or a less restrictive --graph"
+        ) from None
     lap("solve")
     tour = Tour(
         start=Pose(start_xy[0], start_xy[1], 0.0),
@@ -130,6 +143,7 @@ def plan(
         "speed_m_s": speed_m_s,
         "coverage_fraction": covered,
         "solver": solution.solver,
+        "graph": graph,
         "solver_status": solution.status,
         "lower_bound_m": solution.lower_bound,
         "solve_time_s": solution.solve_time_s,

@@ -7,9 +7,15 @@ rotated so the end lies on the +x axis, and scaled to unit turning radius. The p
 right-first words are the mirror images (``alpha, beta -> -alpha, -beta``) of the left-first
 ones, so only three sets of formulas exist. Lengths are ``radius * (t + p + q)``.
 
-``dubins_length_matrix`` is the planner's hot kernel (all exits x all entries); it runs the same
-canonical formulas over row blocks so its temporaries stay bounded. Headings are radians CCW
-from +x, as everywhere in :mod:`mission_planner.coverage`.
+Each CCC word takes the solution whose middle arc exceeds pi; the other one is never
+shortest (Dubins 1957), which the tests confirm against an oracle that keeps both. Near the
+two word boundaries (touching circles, CCC centres 4 apart) a small band is treated as the
+exact boundary, so rounding noise cannot turn an arc of 0 into a full loop.
+
+``dubins_length_matrix`` is the planner's hot kernel (all exits x all entries): plain numpy on
+cache-sized blocks of pairs, spread over threads (numpy releases the GIL in its loops). numba
+was tried and was no faster here: the time goes into atan2, which numpy already vectorises.
+Headings are radians CCW from +x, as everywhere in :mod:`mission_planner.coverage`.
 """
 
 from __future__ import annotations
@@ -182,7 +188,12 @@ def dubins_lengths(starts: np.ndarray, ends: np.ndarray, radius_m: float) -> np.
         raise ValueError(f"starts and ends must have the same shape, got {s.shape} and {e.shape}")
     if r == 0.0:
         return np.hypot(e[:, 0] - s[:, 0], e[:, 1] - s[:, 1])
-    return r * _min_unit_length(*_canonical(_with_trig(s), _with_trig(e), r))
+    s, e = _with_trig(s), _with_trig(e)
+    out = np.empty(len(s))
+    for i in range(0, len(s), _BLOCK_PAIRS):  # cache-sized blocks: faster, bounded memory
+        block = slice(i, i + _BLOCK_PAIRS)
+        out[block] = r * _min_unit_length(*_canonical(s[block], e[block], r))
+    return out
 
 
 def dubins_length_matrix(
@@ -261,7 +272,7 @@ def dubins_paths(
     start: Pose, end: Pose, radius_m: float, kind: Kind = TRANSIT
 ) -> list[tuple[float, tuple[Segment, ...]]]:
     """Every feasible Dubins word from ``start`` to ``end`` as ``(length_m, segments)``, shortest
-    first.
+    first (4 to 6 entries; at degenerate poses two words can give the same path).
 
     Callers need the alternates when the shortest path leaves the allowed area. Zero-length
     pieces are dropped, so identical poses give an empty segment tuple. With radius 0 there is

@@ -1,0 +1,67 @@
+"""Helpers shared by the benchmarks: where the lakes are, one fresh process per case, tables."""
+
+from __future__ import annotations
+
+import json
+import multiprocessing as mp
+import resource
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+SHARED_GEODATA = ROOT.parent / "shared" / "geodata"
+RESULTS = ROOT / "bench" / "results"
+
+
+def shared_lakes() -> list[Path]:
+    if not SHARED_GEODATA.is_dir():
+        sys.exit(f"bench needs the shared lakes in {SHARED_GEODATA}")
+    return sorted(SHARED_GEODATA.glob("*.geojson"))
+
+
+def _child(fn: Callable[..., dict[str, Any]], args: tuple, queue: Any) -> None:
+    try:
+        row = fn(*args)
+        row["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+        queue.put(row)
+    except Exception as exc:  # a failed case is a row of the table, not a crashed bench
+        queue.put({"error": f"{type(exc).__name__}: {exc}"})
+
+
+def in_fresh_process(
+    fn: Callable[..., dict[str, Any]], *args: Any, timeout_s: float = 1800
+) -> dict[str, Any]:
+    """Run ``fn(*args)`` in a new process, so its peak memory is its own; add peak_rss_mb."""
+    ctx = mp.get_context("spawn")
+    queue = ctx.Queue()
+    proc = ctx.Process(target=_child, args=(fn, args, queue))
+    proc.start()
+    proc.join(timeout_s)
+    if proc.is_alive():
+        proc.kill()
+        return {"error": f"timed out after {timeout_s:.0f} s"}
+    return queue.get() if not queue.empty() else {"error": f"exit code {proc.exitcode}"}
+
+
+def print_table(rows: list[dict[str, Any]], columns: list[tuple[str, str, str]]) -> str:
+    """A markdown table: columns are (key, header, format)."""
+    head = "| " + " | ".join(h for _, h, _ in columns) + " |"
+    rule = "|" + "|".join("---" for _ in columns) + "|"
+    lines = [head, rule]
+    for r in rows:
+        cells = []
+        for key, _, fmt in columns:
+            v = r.get(key)
+            cells.append("-" if v is None else (format(v, fmt) if fmt else str(v)))
+        lines.append("| " + " | ".join(cells) + " |")
+    text = "\n".join(lines)
+    print(text)
+    return text
+
+
+def write_results(name: str, rows: list[dict[str, Any]], table: str) -> None:
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    (RESULTS / f"{name}.json").write_text(json.dumps(rows, indent=1) + "\n")
+    (RESULTS / f"{name}.md").write_text(table + "\n")
