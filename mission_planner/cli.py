@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import time
 from collections.abc import Sequence
 
 from mission_planner.coverage.solvers import SOLVERS
@@ -75,6 +76,21 @@ def _add_plan_command(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_run_plan)
 
 
+class StageReporter:
+    """Progress on stderr: one line per finished stage, the solver's share at most once a second."""
+
+    def __init__(self) -> None:
+        self._last = 0.0
+
+    def __call__(self, stage: str, fraction: float) -> None:
+        now = time.monotonic()
+        if fraction >= 1.0:
+            print(f"  {stage:<10} done", file=sys.stderr, flush=True)
+        elif now - self._last >= 1.0:
+            self._last = now
+            print(f"  {stage:<10} {100 * fraction:3.0f} %", file=sys.stderr, flush=True)
+
+
 def _run_plan(args: argparse.Namespace) -> int:
     from mission_planner.output import OutputSet, path_feature_collection, plan_to_json, plot_plan
     from mission_planner.planner import plan
@@ -84,9 +100,7 @@ def _run_plan(args: argparse.Namespace) -> int:
         outputs.add(name, b"")
     outputs.check_free()  # refuse before minutes of work, not after
 
-    def progress(stage: str, _fraction: float) -> None:
-        if not args.quiet:
-            print(f"  {stage} done", file=sys.stderr)
+    progress = None if args.quiet else StageReporter()
 
     result = plan(
         args.lake,

@@ -111,7 +111,13 @@ def plan(
         problem = reduce(problem, graph)
     lap("graph")
     try:
-        solution = solve(problem, solver, time_limit_s=time_limit_s, seed=seed)
+        solution = solve(
+            problem,
+            solver,
+            time_limit_s=time_limit_s,
+            seed=seed,
+            progress=None if progress is None else _solver_progress(progress),
+        )
     except SolverGaveUp as exc:
         if graph == "complete":
             raise
@@ -162,6 +168,13 @@ def plan(
         summary=summary,
         timings_s=timings,
     )
+
+
+def _solver_progress(progress: StageProgress) -> Callable[[float, float | None], None]:
+    def report(fraction: float, _best: float | None) -> None:
+        progress("solve", min(max(fraction, 0.0), 0.999))
+
+    return report
 
 
 def angle_cost_estimate(

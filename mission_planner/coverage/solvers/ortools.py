@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 
 import numpy as np
 from ortools.constraint_solver import pywrapcp, routing_enums_pb2
@@ -30,9 +31,13 @@ def solve(
 ) -> GtspSolution:
     """Best tour found by guided local search within ``time_limit_s``.
 
+    ``seed`` is accepted for the common signature; routing search is deterministic for a given
+    model, but a time limit makes the result depend on machine speed.
+
     Routing needs one depot node, so the tour is anchored at a vertex of the smallest cluster;
     when that cluster has several vertices, each is tried as the anchor with a share of the time.
     """
+    del seed
     t0 = time.perf_counter()
     anchor_cluster = min(range(problem.n_clusters), key=lambda k: len(problem.clusters[k]))
     anchors = [int(v) for v in problem.clusters[anchor_cluster]]
@@ -40,7 +45,15 @@ def solve(
     best_cost = np.inf
     for i, anchor in enumerate(anchors):
         share = (time_limit_s - (time.perf_counter() - t0)) / (len(anchors) - i)
-        tour = _solve_anchored(problem, anchor, anchor_cluster, max(share, 0.05), seed)
+        report = None
+        if progress is not None:
+            done = i / len(anchors)
+
+            def report(t0: float = time.perf_counter(), share: float = share, done: float = done):
+                elapsed = time.perf_counter() - t0
+                progress(done + min(elapsed / share, 1.0) / len(anchors), None)
+
+        tour = _solve_anchored(problem, anchor, anchor_cluster, max(share, 0.05), report)
         if tour is None:
             continue
         cost = tour_cost(problem.weights, tour)
@@ -64,7 +77,11 @@ def solve(
 
 
 def _solve_anchored(
-    problem: GtspProblem, anchor: int, anchor_cluster: int, time_limit_s: float, seed: int
+    problem: GtspProblem,
+    anchor: int,
+    anchor_cluster: int,
+    time_limit_s: float,
+    on_solution: Callable[[], None] | None,
 ) -> np.ndarray | None:
     w = problem.weights
     n = problem.n_vertices
@@ -73,10 +90,8 @@ def _solve_anchored(
     manager = pywrapcp.RoutingIndexManager(n, 1, anchor)
     routing = pywrapcp.RoutingModel(manager)
 
-    def arc_cost(i: int, j: int) -> int:
-        return int(cost[manager.IndexToNode(i), manager.IndexToNode(j)])
-
-    callback = routing.RegisterTransitCallback(arc_cost)
+    # a matrix registered natively: a Python callback would be called per arc evaluation
+    callback = routing.RegisterTransitMatrix(cost.tolist())
     routing.SetArcCostEvaluatorOfAllVehicles(callback)
     for k, members in enumerate(problem.clusters):
         nodes = [int(v) for v in members]
@@ -103,7 +118,8 @@ def _solve_anchored(
     )
     params.time_limit.FromMilliseconds(max(50, int(time_limit_s * 1000)))
     params.log_search = False
-    del seed  # routing search is deterministic for a given model and limit
+    if on_solution is not None:
+        routing.AddAtSolutionCallback(on_solution)
     solution = routing.SolveWithParameters(params)
     if solution is None:
         return None
