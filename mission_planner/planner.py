@@ -21,13 +21,12 @@ from shapely.ops import nearest_points
 
 from mission_planner.coverage.decomposition import cells_as_polygons, decompose
 from mission_planner.coverage.dubins import dubins_lengths
-from mission_planner.coverage.graph import build_problem, steps_from_tour
 from mission_planner.coverage.passes import make_passes
-from mission_planner.coverage.reductions import parse_graph, reduce
-from mission_planner.coverage.solvers import solve
+from mission_planner.coverage.reductions import parse_graph
+from mission_planner.coverage.solve_tour import solve_tour
 from mission_planner.coverage.tour import tour_to_path
-from mission_planner.coverage.types import Cell, Pass, Path, Pose, Tour
-from mission_planner.errors import InfeasiblePlan, InvalidOption, SolverGaveUp
+from mission_planner.coverage.types import Cell, Pass, Path, Tour
+from mission_planner.errors import InvalidOption
 from mission_planner.geo import Area, load_area
 from mission_planner.verify import coverage_fraction
 
@@ -106,33 +105,18 @@ def plan(
     passes = make_passes(mono, swath_width, sweep)
     lap("passes")
     start_xy = _start_point(area, passes, start_lonlat)
-    problem = build_problem(passes, start_xy, turn_radius)
-    if graph != "complete":
-        problem = reduce(problem, graph)
-    lap("graph")
-    try:
-        solution = solve(
-            problem,
-            solver,
-            time_limit_s=time_limit_s,
-            seed=seed,
-            progress=None if progress is None else _solver_progress(progress),
-        )
-    except SolverGaveUp as exc:
-        if graph == "complete":
-            raise
-        raise InfeasiblePlan(
-            f"--graph {graph}: no tour found in the reduced graph ({exc}); "
-            "use a larger Z or a less restrictive --graph"
-        ) from None
-    lap("solve")
-    tour = Tour(
-        start=Pose(start_xy[0], start_xy[1], 0.0),
-        steps=steps_from_tour(solution.tour),
-        transit_length_m=solution.cost,
-        status=solution.status,
-        lower_bound_m=solution.lower_bound,
+    solved = solve_tour(
+        passes,
+        start_xy,
+        turn_radius,
+        solver=solver,
+        graph=graph,
+        time_limit_s=time_limit_s,
+        seed=seed,
+        progress=None if progress is None else _solver_progress(progress),
     )
+    tour = solved.tour
+    lap("solve")
     path = tour_to_path(tour, passes, turn_radius)
     lap("path")
     covered, _ = coverage_fraction(area.polygon, path, swath_width)
@@ -148,11 +132,12 @@ def plan(
         "estimated_time_s": path.length_m / speed_m_s,
         "speed_m_s": speed_m_s,
         "coverage_fraction": covered,
-        "solver": solution.solver,
+        "solver": solved.solver,
         "graph": graph,
-        "solver_status": solution.status,
-        "lower_bound_m": solution.lower_bound,
-        "solve_time_s": solution.solve_time_s,
+        "solve_mode": solved.mode,
+        "solver_status": tour.status,
+        "lower_bound_m": tour.lower_bound_m,
+        "solve_time_s": solved.solve_time_s,
         "outline_vertices": int(shapely.get_num_coordinates(area.polygon)),
         "planning_vertices": int(shapely.get_num_coordinates(outline)),
     }

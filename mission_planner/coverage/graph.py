@@ -21,6 +21,7 @@ __all__ = [
     "arrival_pose",
     "build_problem",
     "departure_pose",
+    "departure_poses",
     "entry_exit_arrays",
     "steps_from_tour",
 ]
@@ -54,19 +55,27 @@ def arrival_pose(source: Pose, start_xy: tuple[float, float]) -> Pose:
 
 
 def build_problem(
-    passes: list[Pass], start_xy: tuple[float, float], turn_radius_m: float
+    passes: list[Pass],
+    start: tuple[float, float] | Pose,
+    turn_radius_m: float,
+    end_xy: tuple[float, float] | None = None,
 ) -> GtspProblem:
-    """The dense GTSP over passes x {up, down} plus the start vertex."""
+    """The dense GTSP over passes x {up, down} plus the start/end vertex 0.
+
+    ``start`` is a point (the vehicle leaves it facing the first pass) or a Pose (it leaves
+    with that heading, e.g. the end of an earlier part of the tour). The tour ends at ``end_xy``
+    (default: the start point), reached facing away from the last pass's exit.
+    """
     entries, exits = entry_exit_arrays(passes)
     n_v = 2 * len(passes) + 1
     weights = np.empty((n_v, n_v))
     weights[1:, 1:] = dubins_length_matrix(exits, entries, turn_radius_m)
-    sx, sy = start_xy
-    to_entry = np.arctan2(entries[:, 1] - sy, entries[:, 0] - sx)
-    departures = np.column_stack([np.full(len(entries), sx), np.full(len(entries), sy), to_entry])
-    weights[0, 1:] = dubins_lengths(departures, entries, turn_radius_m)
-    from_exit = np.arctan2(sy - exits[:, 1], sx - exits[:, 0])
-    arrivals = np.column_stack([np.full(len(exits), sx), np.full(len(exits), sy), from_exit])
+    weights[0, 1:] = dubins_lengths(departure_poses(start, entries), entries, turn_radius_m)
+    if end_xy is None:
+        end_xy = (start.x_m, start.y_m) if isinstance(start, Pose) else start
+    ex, ey = end_xy
+    from_exit = np.arctan2(ey - exits[:, 1], ex - exits[:, 0])
+    arrivals = np.column_stack([np.full(len(exits), ex), np.full(len(exits), ey), from_exit])
     weights[1:, 0] = dubins_lengths(exits, arrivals, turn_radius_m)
     weights[0, 0] = 0.0
     np.fill_diagonal(weights, np.inf)  # never used: a vertex is visited once
@@ -74,6 +83,15 @@ def build_problem(
         np.array([1 + 2 * i, 2 + 2 * i]) for i in range(len(passes))
     )
     return GtspProblem(weights=weights, clusters=clusters)
+
+
+def departure_poses(start: tuple[float, float] | Pose, entries: np.ndarray) -> np.ndarray:
+    """Start poses towards every entry: the given Pose, or the point facing each entry."""
+    if isinstance(start, Pose):
+        return np.tile(start.as_array(), (len(entries), 1))
+    sx, sy = start
+    to_entry = np.arctan2(entries[:, 1] - sy, entries[:, 0] - sx)
+    return np.column_stack([np.full(len(entries), sx), np.full(len(entries), sy), to_entry])
 
 
 def steps_from_tour(tour: np.ndarray) -> tuple[TourStep, ...]:

@@ -1,0 +1,143 @@
+"""Lakes with thousands of passes: solve the tour in spatial parts, memory linear in passes.
+
+The dense GTSP needs (2n + 1)^2 weights: 0.9 GB at 5,000 passes, 17 GB at 23,000 (Saimaa at
+60 m). Above ``DENSE_MAX_PASSES`` the passes are split by recursive bisection of their midpoints
+into parts of at most ``max_part`` passes, the parts are ordered by a small TSP over their
+centroids from the start, and each part is solved as its own dense GTSP: from the pose where the
+previous part ended (with its heading) to the centroid of the next part. Only one part's matrix
+exists at a time. What this gives up: tours that weave between parts; the price is measured in
+bench/scale.py against the whole-lake solve where both fit.
+
+``transit_lower_bound`` is valid for the whole problem at any size: every pass is entered once,
+by a Dubins transit at least as long as the Euclidean distance, so summing each pass's cheapest
+possible entry (exact Dubins over its K nearest exits, the K+1-th distance for all others) bounds
+the tour's transit from below.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from mission_planner.coverage.dubins import dubins_lengths
+from mission_planner.coverage.graph import (
+    build_problem,
+    departure_poses,
+    entry_exit_arrays,
+    steps_from_tour,
+)
+from mission_planner.coverage.reductions import reduce
+from mission_planner.coverage.solvers import GtspProblem, ProgressCallback, solve
+from mission_planner.coverage.types import Pass, Pose, TourStep
+
+__all__ = ["DENSE_MAX_PASSES", "solve_in_parts", "split_passes", "transit_lower_bound"]
+
+#: Up to this many passes the whole lake is one dense GTSP (about 0.6 GB of weights at 4,000).
+DENSE_MAX_PASSES = 4000
+
+
+def _midpoints(passes: list[Pass]) -> np.ndarray:
+    return np.array([((p.a[0] + p.b[0]) / 2, (p.a[1] + p.b[1]) / 2) for p in passes])
+
+
+def split_passes(passes: list[Pass], max_part: int) -> list[np.ndarray]:
+    """Pass indices in parts of at most ``max_part``, by median cuts across the longer side."""
+    mids = _midpoints(passes)
+    parts: list[np.ndarray] = []
+    todo = [np.arange(len(passes))]
+    while todo:
+        idx = todo.pop()
+        if len(idx) <= max_part:
+            parts.append(idx)
+            continue
+        xy = mids[idx]
+        axis = int(np.argmax(xy.max(axis=0) - xy.min(axis=0)))
+        order = idx[np.argsort(xy[:, axis], kind="stable")]
+        half = len(order) // 2
+        todo += [order[:half], order[half:]]
+    return parts
+
+
+def _order_parts(
+    centroids: np.ndarray, start_xy: tuple[float, float], solver: str, seed: int
+) -> list[int]:
+    """Visiting order of the parts: a TSP over their centroids from the start point."""
+    pts = np.vstack([np.asarray(start_xy)[None, :], centroids])
+    weights = np.linalg.norm(pts[:, None, :] - pts[None, :, :], axis=2)
+    np.fill_diagonal(weights, np.inf)
+    problem = GtspProblem(weights, tuple(np.array([i]) for i in range(len(pts))))
+    tour = solve(problem, solver, time_limit_s=1.0, seed=seed).tour
+    return [int(v) - 1 for v in tour[1:]]
+
+
+def solve_in_parts(
+    passes: list[Pass],
+    start_xy: tuple[float, float],
+    turn_radius_m: float,
+    *,
+    solver: str,
+    time_limit_s: float,
+    seed: int = 0,
+    graph: str = "complete",
+    max_part: int = 2000,
+    progress: ProgressCallback | None = None,
+) -> tuple[tuple[TourStep, ...], float]:
+    """Tour steps over all passes, solved part by part, and the solve time in seconds.
+
+    A ``graph`` reduction applies to each part's own graph (``specified`` then alternates
+    directions within each part).
+    """
+    t0 = time.perf_counter()
+    parts = split_passes(passes, max_part)
+    mids = _midpoints(passes)
+    centroids = np.array([mids[part].mean(axis=0) for part in parts])
+    order = _order_parts(centroids, start_xy, solver, seed)
+    steps: list[TourStep] = []
+    here: tuple[float, float] | Pose = start_xy
+    done = 0
+    for rank, k in enumerate(order):
+        part = parts[k]
+        sub = [passes[int(i)] for i in part]
+        end = tuple(centroids[order[rank + 1]]) if rank + 1 < len(order) else start_xy
+        problem = build_problem(sub, here, turn_radius_m, end_xy=end)
+        if graph != "complete":
+            problem = reduce(problem, graph)
+        share = time_limit_s * len(part) / len(passes)
+        solution = solve(problem, solver, time_limit_s=max(share, 0.5), seed=seed)
+        for step in steps_from_tour(solution.tour):
+            steps.append(TourStep(int(part[step.pass_index]), step.reverse))
+        here = passes[steps[-1].pass_index].exit(steps[-1].reverse)
+        done += len(part)
+        if progress is not None:
+            progress(done / len(passes), None)
+    return tuple(steps), time.perf_counter() - t0
+
+
+def transit_lower_bound(
+    passes: list[Pass], start_xy: tuple[float, float], turn_radius_m: float, k: int = 16
+) -> float:
+    """A valid lower bound on any tour's transit length (metres), in O(n k) memory."""
+    entries, exits = entry_exit_arrays(passes)
+    n_v = len(entries)
+    owner = np.arange(n_v) // 2
+    k_query = min(n_v, k + 2)  # +2: a pass's own two endpoints never enter it
+    dist, idx = cKDTree(exits[:, :2]).query(entries[:, :2], k=k_query)
+    dist, idx = dist.reshape(n_v, -1), idx.reshape(n_v, -1)
+    beyond = dist[:, -1] if k_query < n_v else np.full(n_v, np.inf)
+    rows = np.repeat(np.arange(n_v), idx.shape[1])
+    cand = idx.ravel()
+    d = dubins_lengths(exits[cand], entries[rows], turn_radius_m).reshape(n_v, -1)
+    d[owner[idx] == owner[:, None]] = np.inf
+    from_start = dubins_lengths(departure_poses(start_xy, entries), entries, turn_radius_m)
+    best_entry = np.minimum(np.minimum(d.min(axis=1), beyond), from_start)
+    per_pass = best_entry.reshape(-1, 2).min(axis=1)
+    sx, sy = start_xy
+    home = np.column_stack(
+        [np.full(n_v, sx), np.full(n_v, sy), np.arctan2(sy - exits[:, 1], sx - exits[:, 0])]
+    )
+    into_start = float(dubins_lengths(exits, home, turn_radius_m).min())
+    bound = float(per_pass.sum()) + into_start
+    return bound if math.isfinite(bound) else 0.0

@@ -1,0 +1,86 @@
+"""Passes in, solved tour out: the dense GTSP for most lakes, spatial parts for the largest.
+
+One function so every caller (the planner, several vehicles, benchmarks) gets the same choice
+of graph, reduction, solver and lower bound.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from mission_planner.coverage.graph import build_problem, steps_from_tour
+from mission_planner.coverage.partition import (
+    DENSE_MAX_PASSES,
+    solve_in_parts,
+    transit_lower_bound,
+)
+from mission_planner.coverage.reductions import reduce
+from mission_planner.coverage.solvers import ProgressCallback, solve
+from mission_planner.coverage.tour import tour_to_path
+from mission_planner.coverage.types import Pass, Pose, Tour
+from mission_planner.errors import InfeasiblePlan, SolverGaveUp
+
+__all__ = ["SolvedTour", "solve_tour"]
+
+
+@dataclass(frozen=True)
+class SolvedTour:
+    """A tour with how it was found: solver, mode (``dense`` or ``parts``) and solve time."""
+
+    tour: Tour
+    solver: str
+    mode: str
+    solve_time_s: float
+
+
+def solve_tour(
+    passes: list[Pass],
+    start_xy: tuple[float, float],
+    turn_radius_m: float,
+    *,
+    solver: str,
+    graph: str = "complete",
+    time_limit_s: float = 10.0,
+    seed: int = 0,
+    progress: ProgressCallback | None = None,
+    dense_max_passes: int = DENSE_MAX_PASSES,
+) -> SolvedTour:
+    """The shortest tour the solver finds from ``start_xy`` over every pass and back.
+
+    ``tour.lower_bound_m`` is the larger of the solver's own bound (when it has one) and the
+    geometric bound of ``transit_lower_bound``: both are valid for the complete graph, so also
+    for any reduction of it.
+    """
+    bound = transit_lower_bound(passes, start_xy, turn_radius_m)
+    start = Pose(start_xy[0], start_xy[1], 0.0)
+    if len(passes) > dense_max_passes:
+        steps, seconds = solve_in_parts(
+            passes,
+            start_xy,
+            turn_radius_m,
+            solver=solver,
+            graph=graph,
+            time_limit_s=time_limit_s,
+            seed=seed,
+            progress=progress,
+        )
+        transit = tour_to_path(Tour(start, steps, 0.0), passes, turn_radius_m).transit_length_m
+        tour = Tour(start, steps, transit, "feasible", bound)
+        return SolvedTour(tour, solver, "parts", seconds)
+    problem = build_problem(passes, start_xy, turn_radius_m)
+    if graph != "complete":
+        problem = reduce(problem, graph)
+    try:
+        solution = solve(problem, solver, time_limit_s=time_limit_s, seed=seed, progress=progress)
+    except SolverGaveUp as exc:
+        if graph == "complete":
+            raise
+        raise InfeasiblePlan(
+            f"--graph {graph}: no tour found in the reduced graph ({exc}); "
+            "use a larger Z or a less restrictive --graph"
+        ) from None
+    if solution.lower_bound is not None and graph == "complete":
+        bound = max(bound, solution.lower_bound)
+    status = solution.status if graph == "complete" else "feasible"
+    tour = Tour(start, steps_from_tour(solution.tour), solution.cost, status, bound)
+    return SolvedTour(tour, solution.solver, "dense", solution.solve_time_s)
