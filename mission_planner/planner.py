@@ -30,12 +30,12 @@ from mission_planner.errors import InvalidOption
 from mission_planner.geo import Area, load_area
 from mission_planner.verify import coverage_fraction
 
-__all__ = ["Plan", "angle_cost_estimate", "choose_sweep_angle", "plan"]
+__all__ = ["Plan", "angle_cost_estimate", "choose_outline", "choose_sweep_angle", "plan"]
 
 StageProgress = Callable[[str, float], None]
 
-#: Simplification tolerance as a fraction of the swath: far below the footprint.
-SIMPLIFY_FRACTION = 0.1
+#: Outline tolerances tried, as fractions of the swath: all far below the footprint.
+SIMPLIFY_FRACTIONS = (0.01, 0.03, 0.1, 0.2)
 
 
 @dataclass(frozen=True)
@@ -90,8 +90,6 @@ def plan(
     area = area_geojson if isinstance(area_geojson, Area) else load_area(area_geojson)
     _check_fits(area, swath_width)
     lap("geo")
-    outline = area.simplified(SIMPLIFY_FRACTION * swath_width)
-    lap("simplify")
     if angle_deg is None:
         sweep = choose_sweep_angle(area, swath_width, turn_radius)
     else:
@@ -99,6 +97,8 @@ def plan(
             raise InvalidOption(f"--angle must be a number of degrees or 'auto', got {angle_deg}")
         sweep = math.radians(angle_deg)
     lap("angle")
+    outline = choose_outline(area, swath_width, turn_radius, math.degrees(sweep))
+    lap("simplify")
     mono = decompose(outline, sweep)
     cells = cells_as_polygons(mono, sweep)
     lap("decompose")
@@ -170,6 +170,22 @@ def angle_cost_estimate(
     passes = make_passes(decompose(outline, sweep), swath_width_m, sweep)
     turn = _neighbour_turn_m(swath_width_m, turn_radius_m)
     return sum(p.length_m for p in passes) + len(passes) * turn
+
+
+def choose_outline(
+    area: Area, swath_width_m: float, turn_radius_m: float, angle_deg: float
+) -> MultiPolygon:
+    """The simplified outline (of ``SIMPLIFY_FRACTIONS``) with the lowest plan estimate.
+
+    A finer outline hugs the shore (shorter passes) but every extra wiggle can start a cell
+    and a pass; a coarser one closes narrow inlets. Which wins depends on the lake, so the
+    estimate decides; coverage is verified on the original outline either way.
+    """
+    candidates = [area.simplified(f * swath_width_m) for f in SIMPLIFY_FRACTIONS]
+    return min(
+        candidates,
+        key=lambda outline: angle_cost_estimate(outline, swath_width_m, turn_radius_m, angle_deg),
+    )
 
 
 def choose_sweep_angle(
