@@ -8,6 +8,7 @@ import sys
 import time
 from collections.abc import Sequence
 
+from mission_planner.coverage.multi import CLUSTERING
 from mission_planner.coverage.solvers import SOLVERS
 from mission_planner.errors import MissionPlannerError
 
@@ -68,6 +69,13 @@ def _add_plan_command(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--speed", type=float, default=2.0, help="vehicle speed for the time estimate, m/s"
     )
+    p.add_argument("--vehicles", type=int, default=1, help="number of boats/planes (default 1)")
+    p.add_argument(
+        "--clustering",
+        choices=CLUSTERING,
+        default=CLUSTERING[0],
+        help="how passes are shared out between vehicles (thesis 4.4; default route)",
+    )
     p.add_argument("--overwrite", action="store_true", help="replace existing files in --out")
     p.add_argument(
         "--json", action="store_true", help="print the summary as JSON instead of a table"
@@ -113,9 +121,11 @@ def _run_plan(args: argparse.Namespace) -> int:
         time_limit_s=args.time_limit,
         seed=args.seed,
         speed_m_s=args.speed,
+        vehicles=args.vehicles,
+        clustering=args.clustering,
         progress=progress,
     )
-    outputs.add("path.geojson", json.dumps(path_feature_collection(result.path, result.area)))
+    outputs.add("path.geojson", json.dumps(path_feature_collection(result.paths, result.area)))
     outputs.add("plan.json", plan_to_json(result))
     outputs.add("plan.png", plot_plan(result))
     written = outputs.commit()
@@ -128,19 +138,48 @@ def _run_plan(args: argparse.Namespace) -> int:
 
 
 def format_summary(s: dict) -> str:
-    """The plan's figures as an aligned two-column table."""
-    hours = s["estimated_time_s"] / 3600.0
+    """The plan's figures as an aligned two-column table (one block per vehicle if several)."""
     status = "optimal" if s["solver_status"] == "optimal" else "best found"
     bound = s.get("lower_bound_m")
+    transit = s["transit_length_m"]
+    if bound is None:
+        bound_text = "none"
+    else:
+        gap = 100 * (transit - bound) / transit if transit > 0 else 0.0
+        bound_text = f"{bound / 1000:.3f} km (the tour is at most {gap:.1f} % above optimal)"
     rows = [
         ("area", f"{s['area_km2']:.3f} km²"),
         ("cells", f"{s['cells']}"),
         ("passes", f"{s['passes']} at {s['sweep_angle_deg']:.1f}° CCW from east"),
         ("coverage length", f"{s['coverage_length_m'] / 1000:.3f} km"),
-        ("transit length", f"{s['transit_length_m'] / 1000:.3f} km ({status}, {s['solver']})"),
-        ("transit lower bound", "none" if bound is None else f"{bound / 1000:.3f} km"),
+        ("transit length", f"{transit / 1000:.3f} km ({status}, {s['solver']})"),
+        ("transit lower bound", bound_text),
         ("total length", f"{s['total_length_m'] / 1000:.3f} km"),
-        ("estimated time", f"{hours:.2f} h at {s['speed_m_s']:g} m/s"),
+    ]
+    for v in s.get("per_vehicle", []):
+        rows.append(
+            (
+                f"  vehicle {v['vehicle']}",
+                f"{v['passes']} passes, coverage {v['coverage_length_m'] / 1000:.3f} km, "
+                f"transit {v['transit_length_m'] / 1000:.3f} km, "
+                f"total {v['total_length_m'] / 1000:.3f} km, {v['estimated_time_s'] / 3600:.2f} h",
+            )
+        )
+    if s["vehicles"] > 1:
+        rows.append(("makespan", f"{s['makespan_m'] / 1000:.3f} km ({s['clustering']} clustering)"))
+        sep = s.get("min_separation_m")
+        if sep is not None:
+            warn = "  WARNING: boats come close" if s["separation_warning"] else ""
+            a, b = s["min_separation_vehicles"]
+            rows.append(
+                (
+                    "min separation",
+                    f"{sep:.1f} m, vehicles {a} and {b} at t = {s['min_separation_at_s']:.0f} s "
+                    f"(all leaving together){warn}",
+                )
+            )
+    rows += [
+        ("estimated time", f"{s['estimated_time_s'] / 3600:.2f} h at {s['speed_m_s']:g} m/s"),
         ("verified coverage", f"{100 * s['coverage_fraction']:.3f} %"),
     ]
     width = max(len(k) for k, _ in rows)

@@ -21,6 +21,7 @@ from shapely.ops import nearest_points
 
 from mission_planner.coverage.decomposition import cells_as_polygons, decompose
 from mission_planner.coverage.dubins import dubins_lengths
+from mission_planner.coverage.multi import MultiPlan, min_separation, plan_vehicles
 from mission_planner.coverage.passes import make_passes
 from mission_planner.coverage.reductions import parse_graph
 from mission_planner.coverage.solve_tour import solve_tour
@@ -30,7 +31,14 @@ from mission_planner.errors import InvalidOption
 from mission_planner.geo import Area, load_area
 from mission_planner.verify import coverage_fraction
 
-__all__ = ["Plan", "angle_cost_estimate", "choose_outline", "choose_sweep_angle", "plan"]
+__all__ = [
+    "Plan",
+    "angle_cost_estimate",
+    "choose_outline",
+    "choose_sweep_angle",
+    "plan",
+    "start_point",
+]
 
 StageProgress = Callable[[str, float], None]
 
@@ -40,7 +48,7 @@ SIMPLIFY_FRACTIONS = (0.01, 0.03, 0.1, 0.2)
 
 @dataclass(frozen=True)
 class Plan:
-    """Everything a plan produced: the area, its passes, the tour, the path and its figures."""
+    """Everything a plan produced: the area, its passes, one tour and path per vehicle, figures."""
 
     area: Area
     swath_width_m: float
@@ -48,10 +56,26 @@ class Plan:
     sweep_angle_rad: float
     cells: list[Cell] = field(repr=False)
     passes: list[Pass] = field(repr=False)
-    tour: Tour = field(repr=False)
-    path: Path = field(repr=False)
+    tours: tuple[Tour, ...] = field(repr=False)
+    paths: tuple[Path, ...] = field(repr=False)
     summary: dict[str, Any] = field(default_factory=dict)
     timings_s: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def tour(self) -> Tour:
+        """The tour of a single-vehicle plan."""
+        self._check_single()
+        return self.tours[0]
+
+    @property
+    def path(self) -> Path:
+        """The path of a single-vehicle plan."""
+        self._check_single()
+        return self.paths[0]
+
+    def _check_single(self) -> None:
+        if len(self.paths) != 1:
+            raise InvalidOption(f"this plan has {len(self.paths)} vehicles: use .paths / .tours")
 
 
 def plan(
@@ -66,13 +90,17 @@ def plan(
     time_limit_s: float = 10.0,
     seed: int = 0,
     speed_m_s: float = 2.0,
+    vehicles: int = 1,
+    clustering: str = "route",
     progress: StageProgress | None = None,
 ) -> Plan:
     """Plan the shortest Dubins coverage tour of a lake (all lengths in metres).
 
     ``angle_deg`` is the pass direction, compass-free: degrees counter-clockwise from east;
     None chooses it by the plan's cost estimate. ``start_lonlat`` defaults to the shore point
-    nearest the first pass's entry (where a boat would be launched).
+    nearest the first pass's entry (where a boat would be launched). With ``vehicles`` > 1
+    the passes are shared out by ``clustering`` ("route" or "area", thesis 4.4), every vehicle
+    leaving from and returning to the start.
     """
     timings: dict[str, float] = {}
     clock = time.perf_counter()
@@ -85,7 +113,7 @@ def plan(
         if progress is not None:
             progress(stage, 1.0)
 
-    _check_parameters(swath_width, turn_radius, time_limit_s, speed_m_s)
+    _check_parameters(swath_width, turn_radius, time_limit_s, speed_m_s, vehicles)
     parse_graph(graph)  # a typo in --graph fails before any work
     area = area_geojson if isinstance(area_geojson, Area) else load_area(area_geojson)
     _check_fits(area, swath_width)
@@ -104,43 +132,78 @@ def plan(
     lap("decompose")
     passes = make_passes(mono, swath_width, sweep)
     lap("passes")
-    start_xy = _start_point(area, passes, start_lonlat)
-    solved = solve_tour(
-        passes,
-        start_xy,
-        turn_radius,
-        solver=solver,
-        graph=graph,
-        time_limit_s=time_limit_s,
-        seed=seed,
-        progress=None if progress is None else _solver_progress(progress),
-    )
-    tour = solved.tour
-    lap("solve")
-    path = tour_to_path(tour, passes, turn_radius)
+    start_xy = start_point(area, passes, start_lonlat)
+    solver_progress = None if progress is None else _solver_progress(progress)
+    fleet = None
+    if vehicles == 1:
+        solved = solve_tour(
+            passes,
+            start_xy,
+            turn_radius,
+            solver=solver,
+            graph=graph,
+            time_limit_s=time_limit_s,
+            seed=seed,
+            progress=solver_progress,
+        )
+        tours = (solved.tour,)
+        solve_figures = {
+            "solver": solved.solver,
+            "solve_mode": solved.mode,
+            "solver_status": solved.tour.status,
+            "lower_bound_m": solved.tour.lower_bound_m,
+            "solve_time_s": solved.solve_time_s,
+        }
+        lap("solve")
+        paths = (tour_to_path(solved.tour, passes, turn_radius),)
+    else:
+        if graph != "complete":
+            raise InvalidOption("--graph reductions apply to one vehicle; use --vehicles 1")
+        fleet = plan_vehicles(
+            clustering,
+            passes,
+            start_xy,
+            turn_radius,
+            vehicles,
+            solver=solver,
+            time_limit_s=time_limit_s,
+            seed=seed,
+        )
+        tours = tuple(v.tour for v in fleet.vehicles)
+        paths = tuple(v.path for v in fleet.vehicles)
+        solve_figures = {
+            "solver": solver,
+            "solve_mode": f"{clustering} clustering",
+            "solver_status": "feasible",
+            "lower_bound_m": None,
+            "solve_time_s": fleet.planning_time_s,
+        }
+        lap("solve")
     lap("path")
-    covered, _ = coverage_fraction(area.polygon, path, swath_width)
+    union = Path(tuple(seg for p in paths for seg in p.segments))
+    covered, _ = coverage_fraction(area.polygon, union, swath_width)
     lap("verify")
+    longest = max(p.length_m for p in paths)
     summary = {
         "area_km2": area.area_m2 / 1e6,
         "cells": len(cells),
         "passes": len(passes),
         "sweep_angle_deg": math.degrees(sweep) % 180.0,
-        "coverage_length_m": path.coverage_length_m,
-        "transit_length_m": path.transit_length_m,
-        "total_length_m": path.length_m,
-        "estimated_time_s": path.length_m / speed_m_s,
+        "coverage_length_m": union.coverage_length_m,
+        "transit_length_m": union.transit_length_m,
+        "total_length_m": union.length_m,
+        "estimated_time_s": longest / speed_m_s,
         "speed_m_s": speed_m_s,
         "coverage_fraction": covered,
-        "solver": solved.solver,
         "graph": graph,
-        "solve_mode": solved.mode,
-        "solver_status": tour.status,
-        "lower_bound_m": tour.lower_bound_m,
-        "solve_time_s": solved.solve_time_s,
+        **solve_figures,
+        "vehicles": len(paths),
+        "makespan_m": longest,
         "outline_vertices": int(shapely.get_num_coordinates(area.polygon)),
         "planning_vertices": int(shapely.get_num_coordinates(outline)),
     }
+    if fleet is not None:
+        summary |= _fleet_figures(fleet, paths, speed_m_s)
     return Plan(
         area=area,
         swath_width_m=swath_width,
@@ -148,11 +211,40 @@ def plan(
         sweep_angle_rad=sweep,
         cells=cells,
         passes=passes,
-        tour=tour,
-        path=path,
+        tours=tours,
+        paths=paths,
         summary=summary,
         timings_s=timings,
     )
+
+
+#: Closest approach between two boats (outside the launch zone) that earns a warning.
+SEPARATION_WARNING_M = 20.0
+#: Within this distance of the launch point boats are expected to be close.
+LAUNCH_ZONE_M = 100.0
+
+
+def _fleet_figures(fleet: MultiPlan, paths: tuple[Path, ...], speed_m_s: float) -> dict[str, Any]:
+    """Per-vehicle figures and the closest approach if all boats leave together."""
+    sep = min_separation(list(paths), speed_m_s, 1.0, ignore_within_m=LAUNCH_ZONE_M)
+    return {
+        "clustering": fleet.method,
+        "per_vehicle": [
+            {
+                "vehicle": i + 1,
+                "passes": len(v.tour.steps),
+                "coverage_length_m": v.path.coverage_length_m,
+                "transit_length_m": v.path.transit_length_m,
+                "total_length_m": v.path.length_m,
+                "estimated_time_s": v.path.length_m / speed_m_s,
+            }
+            for i, v in enumerate(fleet.vehicles)
+        ],
+        "min_separation_m": sep.min_distance_m if math.isfinite(sep.min_distance_m) else None,
+        "min_separation_at_s": sep.time_s,
+        "min_separation_vehicles": [i + 1 for i in sep.vehicles] if sep.vehicles else None,
+        "separation_warning": bool(sep.min_distance_m < SEPARATION_WARNING_M),
+    }
 
 
 def _solver_progress(progress: StageProgress) -> Callable[[float, float | None], None]:
@@ -214,7 +306,7 @@ def _neighbour_turn_m(swath_width_m: float, turn_radius_m: float) -> float:
     return float(dubins_lengths(a, b, turn_radius_m)[0])
 
 
-def _start_point(
+def start_point(
     area: Area, passes: list[Pass], start_lonlat: tuple[float, float] | None
 ) -> tuple[float, float]:
     if start_lonlat is not None:
@@ -229,7 +321,7 @@ def _start_point(
 
 
 def _check_parameters(
-    swath_width: float, turn_radius: float, time_limit_s: float, speed_m_s: float
+    swath_width: float, turn_radius: float, time_limit_s: float, speed_m_s: float, vehicles: int
 ) -> None:
     checks = [
         (
@@ -246,6 +338,7 @@ def _check_parameters(
             f"--time-limit must be > 0 s, got {time_limit_s}",
         ),
         (math.isfinite(speed_m_s) and speed_m_s > 0, f"--speed must be > 0 m/s, got {speed_m_s}"),
+        (vehicles >= 1, f"--vehicles must be >= 1, got {vehicles}"),
     ]
     for ok, message in checks:
         if not ok:

@@ -63,8 +63,9 @@ def test_plan_json_rebuilds_the_path(tmp_path):
 
     out = tmp_path / "o"
     assert main(["plan", SAMPLE, *FAST, "--out", str(out)]) == 0
-    path, epsg, doc = read_plan_json(out / "plan.json")
-    assert epsg == 32617
+    paths, epsg, doc = read_plan_json(out / "plan.json")
+    assert epsg == 32617 and len(paths) == 1
+    path = paths[0]
     assert path.length_m == pytest.approx(doc["summary"]["total_length_m"], rel=1e-9)
     check_path(path, 25.0)
 
@@ -157,3 +158,20 @@ def test_console_script_runs(tmp_path):
     )
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout)["coverage_fraction"] >= 0.995
+
+
+def test_several_vehicles(tmp_path, capsys):
+    out = tmp_path / "fleet"
+    args = ["plan", SAMPLE, *FAST, "--out", str(out), "--vehicles", "3", "--clustering", "area"]
+    assert main(args) == 0
+    table = capsys.readouterr().out
+    assert "vehicle 3" in table and "makespan" in table and "min separation" in table
+    doc = json.loads((out / "plan.json").read_text())
+    s = doc["summary"]
+    assert s["vehicles"] == 3 and len(doc["vehicles"]) == 3 and s["clustering"] == "area"
+    assert s["makespan_m"] == pytest.approx(max(v["total_length_m"] for v in s["per_vehicle"]))
+    assert s["coverage_fraction"] >= 0.995
+    passes = sorted(step["pass"] for v in doc["vehicles"] for step in v["tour"])
+    assert passes == list(range(s["passes"]))
+    fc = json.loads((out / "path.geojson").read_text())
+    assert {f["properties"]["vehicle"] for f in fc["features"]} == {1, 2, 3}

@@ -33,10 +33,13 @@ def run_polylines(path: Path, chord_error_m: float = 0.1) -> list[tuple[str, np.
     return out
 
 
-def path_feature_collection(path: Path, area: Area, chord_error_m: float = 0.1) -> dict[str, Any]:
-    """GeoJSON FeatureCollection (lon/lat, 8 decimals) of the path's coverage and transit runs."""
+def path_feature_collection(
+    paths: list[Path] | tuple[Path, ...], area: Area, chord_error_m: float = 0.1
+) -> dict[str, Any]:
+    """GeoJSON FeatureCollection (lon/lat, 8 decimals): every vehicle's coverage/transit runs."""
     features = []
-    for i, (kind, xy, length) in enumerate(run_polylines(path, chord_error_m)):
+    runs = [(v, run) for v, path in enumerate(paths) for run in run_polylines(path, chord_error_m)]
+    for i, (vehicle, (kind, xy, length)) in enumerate(runs):
         lon, lat = area.to_lonlat(xy[:, 0], xy[:, 1])
         coords = np.round(np.column_stack([lon, lat]), 8).tolist()
         if len(coords) == 1:
@@ -45,7 +48,12 @@ def path_feature_collection(path: Path, area: Area, chord_error_m: float = 0.1) 
             {
                 "type": "Feature",
                 "geometry": {"type": "LineString", "coordinates": coords},
-                "properties": {"kind": kind, "length_m": round(length, 3), "order": i},
+                "properties": {
+                    "kind": kind,
+                    "length_m": round(length, 3),
+                    "vehicle": vehicle + 1,
+                    "order": i,
+                },
             }
         )
     return {"type": "FeatureCollection", "features": features}

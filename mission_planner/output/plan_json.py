@@ -40,7 +40,7 @@ def segment_from_json(d: dict[str, Any]) -> Segment:
 def plan_to_json(plan: Any) -> str:
     """Serialise a Plan (see mission_planner.planner.Plan)."""
     area = plan.area
-    sx, sy = plan.tour.start.x_m, plan.tour.start.y_m
+    sx, sy = plan.tours[0].start.x_m, plan.tours[0].start.y_m
     lon, lat = area.to_lonlat(np.array([sx]), np.array([sy]))
     doc = {
         "format": PLAN_FORMAT,
@@ -64,14 +64,20 @@ def plan_to_json(plan: Any) -> str:
             }
             for p in plan.passes
         ],
-        "tour": [{"pass": s.pass_index, "reverse": s.reverse} for s in plan.tour.steps],
-        "path": [segment_to_json(s) for s in plan.path.segments],
+        "vehicles": [
+            {
+                "vehicle": i + 1,
+                "tour": [{"pass": s.pass_index, "reverse": s.reverse} for s in tour.steps],
+                "path": [segment_to_json(s) for s in path.segments],
+            }
+            for i, (tour, path) in enumerate(zip(plan.tours, plan.paths, strict=True))
+        ],
     }
     return json.dumps(doc, indent=1)
 
 
-def read_plan_json(source: str | FilePath) -> tuple[Path, int, dict[str, Any]]:
-    """(path, EPSG code, whole document) from a plan.json written by ``plan_to_json``."""
+def read_plan_json(source: str | FilePath) -> tuple[list[Path], int, dict[str, Any]]:
+    """(one path per vehicle, EPSG code, whole document) from a ``plan_to_json`` plan.json."""
     try:
         doc = json.loads(FilePath(source).read_text(encoding="utf-8"))
     except (OSError, json.JSONDecodeError) as exc:
@@ -81,5 +87,8 @@ def read_plan_json(source: str | FilePath) -> tuple[Path, int, dict[str, Any]]:
     crs = str(doc["crs"])
     if not crs.startswith("EPSG:"):
         raise InvalidOption(f"{source}: unsupported crs {crs!r}")
-    path = Path(tuple(segment_from_json(d) for d in doc["path"]))
-    return path, int(crs.removeprefix("EPSG:")), doc
+    try:
+        paths = [Path(tuple(segment_from_json(d) for d in v["path"])) for v in doc["vehicles"]]
+    except (KeyError, TypeError, ValueError) as exc:
+        raise InvalidOption(f"{source}: malformed plan.json path ({exc})") from None
+    return paths, int(crs.removeprefix("EPSG:")), doc

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from mission_planner.coverage.solvers import ortools
+from mission_planner.coverage.solvers import exact, native, ortools
 from mission_planner.coverage.solvers.problem import (
     GtspProblem,
     GtspSolution,
@@ -23,6 +23,8 @@ Solver = Callable[..., GtspSolution]
 
 SOLVERS: dict[str, Solver] = {
     "ortools": ortools.solve,
+    "native": native.solve,
+    "exact": exact.solve,
 }
 
 

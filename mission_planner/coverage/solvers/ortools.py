@@ -96,9 +96,11 @@ def _solve_anchored(
     for k, members in enumerate(problem.clusters):
         nodes = [int(v) for v in members]
         if k == anchor_cluster:
-            for v in nodes:  # the other vertices of the anchor's cluster are never visited
-                if v != anchor:
-                    routing.solver().Add(routing.ActiveVar(manager.NodeToIndex(v)) == 0)
+            for v in nodes:  # the other vertices of the anchor's cluster are never visited:
+                if v != anchor:  # optional (a free disjunction), then forced off
+                    index = manager.NodeToIndex(v)
+                    routing.AddDisjunction([index], 0)
+                    routing.solver().Add(routing.ActiveVar(index) == 0)
             continue
         routing.AddDisjunction([manager.NodeToIndex(v) for v in nodes], _PENALTY_FREE, 1)
     for u in range(n):
