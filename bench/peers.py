@@ -58,7 +58,7 @@ def run(lake: str, swath: float, radius: float, solver: str, limit: float) -> di
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--solver", default="ortools")
+    parser.add_argument("--solver", default="native")
     parser.add_argument("--time-limit", type=float, default=10.0)
     parser.add_argument("--lakes", default=",".join(F2C))
     args = parser.parse_args()

@@ -43,7 +43,7 @@ def main() -> None:
     parser.add_argument("--swaths", default="285,60")
     parser.add_argument("--radius", type=float, default=30.0)
     parser.add_argument("--lakes", default="")
-    parser.add_argument("--solver", default="ortools")
+    parser.add_argument("--solver", default="native")
     parser.add_argument("--time-limit", type=float, default=30.0)
     parser.add_argument("--name", default="plan_lakes")
     args = parser.parse_args()

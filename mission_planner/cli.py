@@ -56,7 +56,9 @@ def _add_plan_command(sub: argparse._SubParsersAction) -> None:
         default=None,
         help="LON,LAT of the start/end point (default: shore nearest the first pass)",
     )
-    p.add_argument("--solver", choices=sorted(SOLVERS), default="ortools", help="GTSP solver")
+    p.add_argument(
+        "--solver", choices=sorted(SOLVERS), default="native", help="GTSP solver (default native)"
+    )
     p.add_argument(
         "--graph",
         default="complete",

@@ -22,6 +22,7 @@ from shapely.ops import nearest_points
 from mission_planner.coverage.decomposition import cells_as_polygons, decompose
 from mission_planner.coverage.dubins import dubins_lengths
 from mission_planner.coverage.multi import MultiPlan, min_separation, plan_vehicles
+from mission_planner.coverage.partition import DENSE_MAX_PASSES
 from mission_planner.coverage.passes import make_passes
 from mission_planner.coverage.reductions import parse_graph
 from mission_planner.coverage.solve_tour import solve_tour
@@ -85,20 +86,22 @@ def plan(
     turn_radius: float,
     angle_deg: float | None = None,
     start_lonlat: tuple[float, float] | None = None,
-    solver: str = "ortools",
+    solver: str = "native",
     graph: str = "complete",
     time_limit_s: float = 10.0,
     seed: int = 0,
     speed_m_s: float = 2.0,
     vehicles: int = 1,
     clustering: str = "route",
+    dense_max_passes: int = DENSE_MAX_PASSES,
     progress: StageProgress | None = None,
 ) -> Plan:
     """Plan the shortest Dubins coverage tour of a lake (all lengths in metres).
 
     ``angle_deg`` is the pass direction, compass-free: degrees counter-clockwise from east;
     None chooses it by the plan's cost estimate. ``start_lonlat`` defaults to the shore point
-    nearest the first pass's entry (where a boat would be launched). With ``vehicles`` > 1
+    nearest the first pass's entry (where a boat would be launched). Lakes with more than
+    ``dense_max_passes`` passes are solved in spatial parts (linear memory). With ``vehicles`` > 1
     the passes are shared out by ``clustering`` ("route" or "area", thesis 4.4), every vehicle
     leaving from and returning to the start.
     """
@@ -145,6 +148,7 @@ def plan(
             time_limit_s=time_limit_s,
             seed=seed,
             progress=solver_progress,
+            dense_max_passes=dense_max_passes,
         )
         tours = (solved.tour,)
         solve_figures = {
