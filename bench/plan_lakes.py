@@ -61,7 +61,7 @@ def main() -> None:
                 plan_case, str(lake), swath, args.radius, args.solver, args.time_limit
             )
             t = row.pop("timings_s", {})
-            for stage in ("angle", "decompose", "graph", "solve", "verify"):
+            for stage in ("angle", "simplify", "decompose", "solve", "verify"):
                 row[f"t_{stage}"] = t.get(stage)
             print(json.dumps(row), flush=True)
             rows.append(row)
@@ -79,7 +79,7 @@ def main() -> None:
             ("wall_s", "wall s", ".1f"),
             ("t_angle", "angle s", ".1f"),
             ("t_decompose", "decomp s", ".1f"),
-            ("t_graph", "graph s", ".1f"),
+            ("t_simplify", "outline s", ".1f"),
             ("t_solve", "solve s", ".1f"),
             ("t_verify", "verify s", ".1f"),
             ("peak_rss_mb", "peak MB", ".0f"),
