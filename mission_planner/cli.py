@@ -7,10 +7,15 @@ import json
 import sys
 import time
 from collections.abc import Sequence
+from typing import Any
 
+import numpy as np
+
+from mission_planner.cli_link import add_link_commands, add_mission_options, missions_from_args
 from mission_planner.coverage.multi import CLUSTERING
 from mission_planner.coverage.solvers import SOLVERS
 from mission_planner.errors import MissionPlannerError
+from mission_planner.mission import MISSION_SUFFIXES, get_profile, mission_file_text
 
 __all__ = ["build_parser", "main"]
 
@@ -69,7 +74,10 @@ def _add_plan_command(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--seed", type=int, default=0, help="solver seed (default 0)")
     p.add_argument(
-        "--speed", type=float, default=2.0, help="vehicle speed for the time estimate, m/s"
+        "--speed",
+        type=float,
+        default=None,
+        help="vehicle speed, m/s (default: the --vehicle profile's cruise speed)",
     )
     p.add_argument("--vehicles", type=int, default=1, help="number of boats/planes (default 1)")
     p.add_argument(
@@ -83,6 +91,7 @@ def _add_plan_command(sub: argparse._SubParsersAction) -> None:
         "--json", action="store_true", help="print the summary as JSON instead of a table"
     )
     p.add_argument("--quiet", action="store_true", help="no progress messages")
+    add_mission_options(p)
     p.set_defaults(func=_run_plan)
 
 
@@ -106,12 +115,15 @@ def _run_plan(args: argparse.Namespace) -> int:
     from mission_planner.planner import plan
 
     outputs = OutputSet(args.out, overwrite=args.overwrite)
-    for name in ("path.geojson", "plan.json", "plan.png"):
+    single = args.vehicles == 1 and not (args.split or args.max_length is not None)
+    first = ["mission" + suffix for suffix in MISSION_SUFFIXES] if single else []
+    for name in ("path.geojson", "plan.json", "plan.png", *first):
         outputs.add(name, b"")
     outputs.check_free()  # refuse before minutes of work, not after
 
     progress = None if args.quiet else StageReporter()
 
+    speed = args.speed if args.speed is not None else get_profile(args.vehicle).speed_m_s
     result = plan(
         args.lake,
         swath_width=args.swath_width,
@@ -122,7 +134,7 @@ def _run_plan(args: argparse.Namespace) -> int:
         graph=args.graph,
         time_limit_s=args.time_limit,
         seed=args.seed,
-        speed_m_s=args.speed,
+        speed_m_s=speed,
         vehicles=args.vehicles,
         clustering=args.clustering,
         progress=progress,
@@ -130,6 +142,9 @@ def _run_plan(args: argparse.Namespace) -> int:
     outputs.add("path.geojson", json.dumps(path_feature_collection(result.paths, result.area)))
     outputs.add("plan.json", plan_to_json(result))
     outputs.add("plan.png", plot_plan(result))
+    for stem, mission in _missions(result, args):
+        for suffix in MISSION_SUFFIXES:
+            outputs.add(stem + suffix, mission_file_text(mission, suffix))
     written = outputs.commit()
     if args.json:
         print(json.dumps(result.summary, indent=1))
@@ -137,6 +152,20 @@ def _run_plan(args: argparse.Namespace) -> int:
         print(format_summary(result.summary))
         print("wrote " + ", ".join(str(p) for p in written))
     return 0
+
+
+def _missions(result: Any, args: argparse.Namespace) -> list[tuple[str, Any]]:
+    """(file stem, Mission) for every vehicle and sortie: mission[_k] or vehicle-N[_k]."""
+    start = result.tours[0].start
+    lon, lat = result.area.to_lonlat(np.array([start.x_m]), np.array([start.y_m]))
+    launch = (float(lon[0]), float(lat[0]))
+    out = []
+    for v, path in enumerate(result.paths, start=1):
+        base = "mission" if len(result.paths) == 1 else f"vehicle-{v}"
+        missions = missions_from_args(path, result.area.to_lonlat, launch, args)
+        for k, mission in enumerate(missions, start=1):
+            out.append((base if len(missions) == 1 else f"{base}_{k}", mission))
+    return out
 
 
 def format_summary(s: dict) -> str:
@@ -195,6 +224,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", required=True)
     _add_plan_command(sub)
+    add_link_commands(sub)
     return parser
 
 

@@ -30,7 +30,14 @@ def test_plan_writes_every_output(tmp_path, capsys):
         "verified coverage",
     ):
         assert label in table
-    assert sorted(p.name for p in out.iterdir()) == ["path.geojson", "plan.json", "plan.png"]
+    assert sorted(p.name for p in out.iterdir()) == [
+        "mission.geojson",
+        "mission.plan",
+        "mission.waypoints",
+        "path.geojson",
+        "plan.json",
+        "plan.png",
+    ]
     doc = json.loads((out / "plan.json").read_text())
     for key in (
         "total_length_m",

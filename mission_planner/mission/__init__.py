@@ -1,1 +1,82 @@
-"""mission stage."""
+"""Mission stage: vehicle profiles, path -> MAVLink mission items, and mission files."""
+
+from mission_planner.mission.build import (
+    ToLonLat,
+    TrackPoints,
+    arc_steps,
+    build_items,
+    build_mission,
+    check_item_limit,
+    mission_length_m,
+    track_points,
+)
+from mission_planner.mission.files import (
+    MISSION_SUFFIXES,
+    mission_file_text,
+    mission_geojson,
+    plan_json,
+    read_geojson,
+    read_mission,
+    read_plan,
+    read_waypoints,
+    vehicle_name_for_mav_type,
+    waypoints_text,
+    write_mission_file,
+    write_mission_files,
+    write_missions,
+)
+from mission_planner.mission.mavlink_enums import (
+    MavAutopilot,
+    MavCmd,
+    MavFrame,
+    MavMissionResult,
+    MavType,
+)
+from mission_planner.mission.profiles import (
+    END_ACTIONS,
+    PROFILES,
+    EndAction,
+    VehicleProfile,
+    get_profile,
+)
+from mission_planner.mission.split import TRANSITS, split_mission
+from mission_planner.mission.types import Mission, MissionItem, home_item
+
+__all__ = [
+    "END_ACTIONS",
+    "MISSION_SUFFIXES",
+    "PROFILES",
+    "TRANSITS",
+    "EndAction",
+    "MavAutopilot",
+    "MavCmd",
+    "MavFrame",
+    "MavMissionResult",
+    "MavType",
+    "Mission",
+    "MissionItem",
+    "ToLonLat",
+    "TrackPoints",
+    "VehicleProfile",
+    "arc_steps",
+    "build_items",
+    "build_mission",
+    "check_item_limit",
+    "get_profile",
+    "home_item",
+    "mission_file_text",
+    "mission_geojson",
+    "mission_length_m",
+    "plan_json",
+    "read_geojson",
+    "read_mission",
+    "read_plan",
+    "read_waypoints",
+    "split_mission",
+    "track_points",
+    "vehicle_name_for_mav_type",
+    "waypoints_text",
+    "write_mission_file",
+    "write_mission_files",
+    "write_missions",
+]

@@ -1,0 +1,648 @@
+"""The GCS side of the MAVLink mission protocol over pymavlink's MAVLink 2 ``ardupilotmega`` codec.
+
+Only the generated codec is used (``pymavlink.dialects.v20.ardupilotmega``), never ``mavutil``:
+mavutil picks a dialect through ``os.environ`` at import and flips every connection to
+MAVLink 2 through ``os.environ['MAVLINK20']`` when one link sees a v2 frame. Here the dialect
+and the protocol version are fixed per client, and the bytes travel over our own transports.
+
+The protocol follows the MAVLink spec and ArduPilot's behaviour: MISSION_COUNT is resent on
+silence (1.5 s, 5 tries); once the vehicle asks, every MISSION_REQUEST or legacy MISSION_REQUEST
+(which ArduPilot sends) is answered with MISSION_ITEM_INT, re-requests included; an
+INVALID_SEQUENCE ack does not end the transfer (ArduPilot sends one for a duplicate item);
+any other non-accepted ack fails it, reported with the vehicle's STATUSTEXT. If the final ack
+is lost, the last item is resent; ArduPilot, no longer receiving, then answers ERROR, and the
+read-back decides.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import time
+from collections import deque
+from collections.abc import Callable
+from typing import Any
+
+from pymavlink.dialects.v20 import ardupilotmega as mavlink2
+
+from mission_planner.errors import LinkError, UploadTimeout, VehicleRejected
+from mission_planner.link.connection import Endpoint, parse_connection
+from mission_planner.link.transport import Transport, open_transport
+from mission_planner.link.types import (
+    Progress,
+    ProtocolTiming,
+    UploadReport,
+    VehicleInfo,
+    VerificationFailed,
+)
+from mission_planner.link.verify import check_vehicle_type, compare_items
+from mission_planner.mission.files import vehicle_name_for_mav_type
+from mission_planner.mission.mavlink_enums import (
+    INT_FRAME_OF,
+    NON_INT_FRAME_OF,
+    MavAutopilot,
+    MavMissionResult,
+    MavType,
+    decode_xy,
+    encode_xy,
+    mission_result_name,
+)
+from mission_planner.mission.types import Mission, MissionItem
+
+__all__ = ["PymavlinkClient", "connect"]
+
+_MISSION_TYPE_MISSION = 0
+_POLL_S = 0.02
+# ArduPilot announces itself after boot, e.g. "ArduRover V4.5.7 (abc123)".
+_BOOT_BANNER = re.compile(r"^Ardu\w+ V\d")
+
+
+class _TransportWriter:
+    """The ``file`` pymavlink's MAVLink object writes packed frames to."""
+
+    def __init__(self, transport: Transport) -> None:
+        self._transport = transport
+
+    def write(self, data: bytes) -> None:
+        self._transport.send(bytes(data))
+
+
+class PymavlinkClient:
+    """One MAVLink 2 link to one autopilot; mission operations are blocking, with deadlines."""
+
+    backend = "pymavlink"
+
+    def __init__(
+        self,
+        transport: Transport,
+        *,
+        name: str,
+        timing: ProtocolTiming | None = None,
+        source_system: int = 255,
+        source_component: int = 190,
+    ) -> None:
+        self._transport = transport
+        self._name = name
+        self.timing = timing or ProtocolTiming()
+        self._mav = mavlink2.MAVLink(
+            _TransportWriter(transport), srcSystem=source_system, srcComponent=source_component
+        )
+        self._mav.robust_parsing = True
+        self._inbox: deque[Any] = deque()
+        self._statustexts: deque[tuple[float, str]] = deque(maxlen=64)
+        self._last_gcs_heartbeat = -1e9
+        self._last_vehicle_heartbeat = 0.0
+        self._max_heartbeat_gap = 0.0
+        self._heartbeat_gaps: deque[float] = deque(maxlen=16)
+        self._op_start = 0.0
+        self._closed = False
+        self.vehicle = VehicleInfo(0, 0, MavType.GENERIC, MavAutopilot.INVALID)
+
+    # ------------------------------------------------------------------ connection
+
+    @classmethod
+    def connect(
+        cls,
+        connection: str | Endpoint,
+        *,
+        baud: int | None = None,
+        timing: ProtocolTiming | None = None,
+        target_system: int | None = None,
+        source_system: int = 255,
+        source_component: int = 190,
+    ) -> PymavlinkClient:
+        """Open ``connection`` and wait for an autopilot's HEARTBEAT (``timing`` says how long)."""
+        endpoint = (
+            parse_connection(connection, baud=baud) if isinstance(connection, str) else connection
+        )
+        transport = open_transport(endpoint)
+        client = cls(
+            transport,
+            name=str(endpoint),
+            timing=timing,
+            source_system=source_system,
+            source_component=source_component,
+        )
+        try:
+            client._wait_for_autopilot(target_system)
+        except BaseException:
+            client.close()
+            raise
+        return client
+
+    def _wait_for_autopilot(self, target_system: int | None) -> None:
+        deadline = time.monotonic() + self.timing.heartbeat_timeout_s
+        while time.monotonic() < deadline:
+            msg = self._next(_POLL_S, any_source=True)
+            if msg is None or msg.get_type() != "HEARTBEAT":
+                continue
+            if msg.autopilot == MavAutopilot.INVALID or msg.type == MavType.GCS:
+                continue  # another GCS, a radio, a camera...
+            if target_system is not None and msg.get_srcSystem() != target_system:
+                continue
+            self.vehicle = VehicleInfo(
+                msg.get_srcSystem(), msg.get_srcComponent(), int(msg.type), int(msg.autopilot)
+            )
+            self._last_vehicle_heartbeat = time.monotonic()
+            return
+        raise LinkError(
+            f"no autopilot heartbeat on {self._name} within {self.timing.heartbeat_timeout_s:g} s;"
+            " check the connection string (udpin listens, udpout sends), that the vehicle is on,"
+            " and the baud rate"
+        )
+
+    def close(self) -> None:
+        """Close the transport; idempotent."""
+        if not self._closed:
+            self._closed = True
+            self._transport.close()
+
+    def __enter__(self) -> PymavlinkClient:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # ------------------------------------------------------------------ message pump
+
+    def _send(self, msg: Any) -> None:
+        self._mav.send(msg)
+
+    def _gcs_heartbeat(self, now: float) -> None:
+        if now - self._last_gcs_heartbeat >= self.timing.gcs_heartbeat_s:
+            self._last_gcs_heartbeat = now
+            self._send(
+                mavlink2.MAVLink_heartbeat_message(
+                    MavType.GCS, MavAutopilot.INVALID, 0, 0, mavlink2.MAV_STATE_ACTIVE, 3
+                )
+            )
+
+    def _next(self, timeout_s: float, *, any_source: bool = False) -> Any | None:
+        """The next message from the vehicle, or None after ``timeout_s`` without one."""
+        if self._closed:
+            raise LinkError(f"{self._name}: the connection is closed")
+        end = time.monotonic() + timeout_s
+        while True:
+            now = time.monotonic()
+            self._gcs_heartbeat(now)
+            while self._inbox:
+                msg = self._inbox.popleft()
+                if any_source or self._from_vehicle(msg):
+                    return msg
+            if now >= end:
+                return None
+            data = self._transport.recv(min(end - now, self.timing.gcs_heartbeat_s))
+            if data:
+                self._ingest(data)
+
+    def _ingest(self, data: bytes) -> None:
+        try:
+            msgs = self._mav.parse_buffer(data) or []
+        except mavlink2.MAVError:
+            return  # a corrupt frame is a lost frame; the protocol's retries cover it
+        now = time.monotonic()
+        for msg in msgs:
+            kind = msg.get_type()
+            if kind == "BAD_DATA":
+                continue
+            if self._from_vehicle(msg):
+                if kind == "HEARTBEAT":
+                    if self._last_vehicle_heartbeat:
+                        gap = now - self._last_vehicle_heartbeat
+                        self._max_heartbeat_gap = max(self._max_heartbeat_gap, gap)
+                        self._heartbeat_gaps.append(gap)
+                    self._last_vehicle_heartbeat = now
+                elif kind == "STATUSTEXT":
+                    self._statustexts.append((now, str(msg.text).rstrip("\x00")))
+            self._inbox.append(msg)
+
+    def _from_vehicle(self, msg: Any) -> bool:
+        return (
+            msg.get_srcSystem() == self.vehicle.system_id
+            and msg.get_srcComponent() == self.vehicle.component_id
+        )
+
+    def _for_us(self, msg: Any) -> bool:
+        target = getattr(msg, "target_system", 0)
+        return target in (0, self._mav.srcSystem) and (
+            getattr(msg, "mission_type", 0) == _MISSION_TYPE_MISSION
+        )
+
+    def _drain(self) -> None:
+        """Forget queued messages, so an old ACK cannot answer a new request."""
+        while self._next(0.0) is not None:
+            pass
+
+    def _settle(self) -> None:
+        """Let late and duplicated answers arrive and drop them, before asking again."""
+        end = time.monotonic() + min(0.1, self.timing.retry_s / 4)
+        while time.monotonic() < end:
+            self._next(_POLL_S)
+
+    def _texts_since(self, t0: float) -> list[str]:
+        return [text for t, text in self._statustexts if t >= t0]
+
+    def _linger_for_text(self, t0: float) -> list[str]:
+        """ArduPilot sends the STATUSTEXT explaining a NACK just after it; wait briefly for it."""
+        end = time.monotonic() + self.timing.statustext_linger_s
+        while time.monotonic() < end and not self._texts_since(t0):
+            self._next(_POLL_S)
+        return self._texts_since(t0)
+
+    # ------------------------------------------------------------------ messages out
+
+    def _item_int(self, item: MissionItem) -> Any:
+        frame = INT_FRAME_OF.get(item.frame, item.frame)
+        xi, yi = encode_xy(frame, item.x, item.y)
+        v = self.vehicle
+        return mavlink2.MAVLink_mission_item_int_message(
+            v.system_id,
+            v.component_id,
+            item.seq,
+            frame,
+            item.command,
+            item.current,
+            item.autocontinue,
+            item.param1,
+            item.param2,
+            item.param3,
+            item.param4,
+            xi,
+            yi,
+            item.z,
+            _MISSION_TYPE_MISSION,
+        )
+
+    # ------------------------------------------------------------------ operations
+
+    def upload(
+        self,
+        mission: Mission,
+        *,
+        timeout_s: float = 120.0,
+        progress: Progress | None = None,
+        verify: bool = True,
+        check_vehicle: bool = True,
+    ) -> UploadReport:
+        """Send ``mission`` (MISSION_COUNT, then each item as asked), then read back and compare.
+
+        Raises UploadTimeout (silence; the message names the last item acknowledged),
+        VehicleRejected (a non-accepted MISSION_ACK, with the vehicle's STATUSTEXT) or
+        VerificationFailed (the read-back differs; its ``report`` lists how).
+        """
+        if check_vehicle:
+            check_vehicle_type(mission, self.vehicle, self._name)
+        items = mission.items
+        n = len(items)
+        timing = self.timing
+        t0 = time.monotonic()
+        deadline = t0 + timeout_s
+        self._drain()
+        self._max_heartbeat_gap = 0.0
+        self._op_start = t0
+        v = self.vehicle
+        count_msg = mavlink2.MAVLink_mission_count_message(
+            v.system_id, v.component_id, n, _MISSION_TYPE_MISSION
+        )
+        self._send(count_msg)
+        count_sends, last_count = 1, time.monotonic()
+        started = False
+        highest = -1  # highest seq requested: items below it are acknowledged
+        retrans = 0
+        sent = [0] * n
+        last_activity = time.monotonic()
+        final_sent: float | None = None
+        final_resends = 0
+        ack = "none"
+        while True:
+            now = time.monotonic()
+            if now > deadline:
+                raise UploadTimeout(
+                    f"upload to {self._name} did not finish within {timeout_s:g} s: "
+                    f"{self._acked_text(highest, n)}. {self._reboot_hint()}"
+                )
+            msg = self._next(_POLL_S)
+            now = time.monotonic()
+            if msg is None:
+                if not started:
+                    if now - last_count >= timing.retry_s:
+                        if count_sends >= timing.retries:
+                            raise UploadTimeout(
+                                f"the vehicle on {self._name} did not answer MISSION_COUNT "
+                                f"({count_sends} tries, {timing.retry_s:g} s apart); nothing "
+                                "was uploaded. Check the link and that no other GCS is uploading"
+                            )
+                        self._send(count_msg)
+                        count_sends, last_count = count_sends + 1, now
+                elif final_sent is not None:
+                    if now - final_sent >= timing.retry_s:
+                        if final_resends >= timing.retries:
+                            raise UploadTimeout(
+                                f"no MISSION_ACK from the vehicle on {self._name} after the last "
+                                f"item ({final_resends} resends). {self._reboot_hint()}"
+                            )
+                        self._send(self._item_int(items[n - 1]))
+                        final_resends, final_sent = final_resends + 1, now
+                        retrans += 1
+                elif now - last_activity >= timing.idle_timeout_s:
+                    raise UploadTimeout(
+                        f"the vehicle on {self._name} stopped requesting items for "
+                        f"{timing.idle_timeout_s:g} s: {self._acked_text(highest, n)}. "
+                        f"{self._reboot_hint()} The mission on the vehicle is incomplete; "
+                        "upload again"
+                    )
+                continue
+            kind = msg.get_type()
+            if kind in ("MISSION_REQUEST", "MISSION_REQUEST_INT") and self._for_us(msg):
+                seq = int(msg.seq)
+                if not 0 <= seq < n:
+                    continue
+                started, last_activity = True, now
+                if sent[seq]:
+                    retrans += 1
+                highest = max(highest, seq)
+                self._send(self._item_int(items[seq]))
+                sent[seq] += 1
+                if progress is not None:
+                    progress("upload", seq, n)
+                if seq == n - 1:
+                    final_sent, final_resends = now, 0
+            elif kind == "MISSION_ACK" and self._for_us(msg):
+                result = int(msg.type)
+                if result == MavMissionResult.MAV_MISSION_ACCEPTED:
+                    if n == 0 or highest == n - 1:
+                        ack = mission_result_name(result)
+                        break
+                    continue  # a stale ACCEPTED from an earlier exchange
+                if result == MavMissionResult.MAV_MISSION_INVALID_SEQUENCE:
+                    continue  # a duplicate item arrived late; the vehicle re-requests
+                if result == MavMissionResult.MAV_MISSION_ERROR and final_sent is not None:
+                    # Once the last item is out, ERROR is what ArduPilot says to any item that
+                    # arrives after the transfer closed (a resend, or an answer to a late
+                    # duplicate request): its ACCEPTED was lost. Or the last item failed; the
+                    # read-back tells which.
+                    break
+                texts = self._linger_for_text(t0)
+                said = f": {'; '.join(texts)}" if texts else ""
+                raise VehicleRejected(
+                    f"the vehicle refused the mission with {mission_result_name(result)}{said} "
+                    f"({self._acked_text(highest, n)}; {n} items offered)",
+                    mission_result_name(result),
+                )
+        transfer_s = time.monotonic() - t0
+        texts = tuple(self._texts_since(t0))
+        if not verify and ack == "none":
+            raise UploadTimeout(
+                f"the vehicle on {self._name} never confirmed the mission (its MISSION_ACK was "
+                "lost) and --no-verify skips the read-back that would; upload again with it"
+            )
+        if progress is not None:
+            progress("upload", n, n)
+        if not verify:
+            return UploadReport(
+                backend=self.backend,
+                items=n,
+                ack=ack,
+                transfer_s=transfer_s,
+                verify_s=0.0,
+                verified=False,
+                retransmissions=retrans,
+                count_resends=count_sends - 1,
+                statustexts=texts,
+            )
+        t1 = time.monotonic()
+        got = self._download_items(max(1.0, deadline - t1), progress)
+        cmp = compare_items(items, got, self.vehicle)
+        report = UploadReport(
+            backend=self.backend,
+            items=n,
+            ack=ack,
+            transfer_s=transfer_s,
+            verify_s=time.monotonic() - t1,
+            verified=cmp.equal,
+            retransmissions=retrans,
+            count_resends=count_sends - 1,
+            differences=tuple(cmp.differences),
+            notes=tuple(cmp.notes),
+            statustexts=tuple(self._texts_since(t0)),
+        )
+        if not cmp.equal:
+            shown = "; ".join(cmp.differences[:5])
+            more = f" (and {len(cmp.differences) - 5} more)" if len(cmp.differences) > 5 else ""
+            raise VerificationFailed(
+                f"the mission read back from {self._name} differs from the one sent: {shown}{more}",
+                report,
+            )
+        return report
+
+    def _acked_text(self, highest: int, n: int) -> str:
+        if highest < 0:
+            return f"no item acknowledged (0 of {n})"
+        return f"{highest} of {n} items acknowledged (last acknowledged item {highest - 1})"
+
+    def _reboot_hint(self) -> str:
+        """Why the vehicle may have gone quiet: a heartbeat gap or a boot banner says reboot."""
+        banners = [t for t in self._texts_since(self._op_start) if _BOOT_BANNER.match(t)]
+        if banners:
+            return f"The vehicle rebooted during the transfer (it announced {banners[-1]!r})."
+        gaps = sorted(self._heartbeat_gaps)
+        typical = gaps[len(gaps) // 2] if gaps else 1.0
+        gap = max(self._max_heartbeat_gap, time.monotonic() - self._last_vehicle_heartbeat)
+        if gap > max(3.0 * typical, 0.3):
+            return f"Its heartbeat stopped for {gap:.1f} s: the vehicle may have rebooted."
+        return "Its heartbeat kept coming: the link is lossy or the vehicle is busy."
+
+    def download(self, *, timeout_s: float = 120.0, progress: Progress | None = None) -> Mission:
+        """The vehicle's mission; item 0 is its home, as ArduPilot reports it."""
+        items = self._download_items(timeout_s, progress)
+        home = items[0] if items else MissionItem(0, 0, 16)
+        return Mission(
+            items=tuple(items),
+            vehicle=vehicle_name_for_mav_type(self.vehicle.mav_type),
+            home_lat_deg=home.x if home.is_global else 0.0,
+            home_lon_deg=home.y if home.is_global else 0.0,
+            home_alt_m=home.z,
+        )
+
+    def _download_items(self, timeout_s: float, progress: Progress | None) -> list[MissionItem]:
+        timing = self.timing
+        deadline = time.monotonic() + timeout_s
+        v = self.vehicle
+        self._drain()
+        t0 = time.monotonic()
+        request_list = mavlink2.MAVLink_mission_request_list_message(
+            v.system_id, v.component_id, _MISSION_TYPE_MISSION
+        )
+        count = self._request(
+            request_list,
+            lambda m: m.get_type() == "MISSION_COUNT" and self._for_us(m),
+            what="MISSION_REQUEST_LIST",
+            deadline=deadline,
+            t0=t0,
+            # ArduPilot refuses a download only while it receives an upload.
+            refusals=frozenset(
+                {MavMissionResult.MAV_MISSION_DENIED, MavMissionResult.MAV_MISSION_UNSUPPORTED}
+            ),
+            # Reading back is harmless to repeat: keep asking until the idle limit.
+            attempts=max(timing.retries, math.ceil(timing.idle_timeout_s / timing.retry_s)),
+        ).count
+        items: list[MissionItem] = []
+        refused: tuple[int, int] | None = None
+        last_progress = time.monotonic()
+        while len(items) < count:
+            seq = len(items)
+            req = mavlink2.MAVLink_mission_request_int_message(
+                v.system_id, v.component_id, seq, _MISSION_TYPE_MISSION
+            )
+            self._send(req)
+            sent_at = time.monotonic()
+            while True:
+                now = time.monotonic()
+                if now > deadline or now - last_progress > timing.idle_timeout_s:
+                    raise UploadTimeout(
+                        f"reading the mission back from {self._name} stalled at item {seq} of "
+                        f"{count} (no answer for {now - last_progress:.1f} s)"
+                    )
+                if now - sent_at >= timing.item_retry_s:
+                    break  # re-request
+                msg = self._next(min(_POLL_S, timing.item_retry_s))
+                if msg is None:
+                    continue
+                kind = msg.get_type()
+                if kind in ("MISSION_ITEM_INT", "MISSION_ITEM") and self._for_us(msg):
+                    if int(msg.seq) != seq:
+                        continue  # an answer to an earlier, repeated request
+                    items.append(_item_from_msg(msg, kind == "MISSION_ITEM_INT"))
+                    last_progress = time.monotonic()
+                    if progress is not None:
+                        progress("download", len(items), count)
+                    break
+                if kind == "MISSION_ACK" and self._for_us(msg):
+                    result = int(msg.type)
+                    if result == MavMissionResult.MAV_MISSION_ACCEPTED:
+                        continue
+                    if refused != (seq, result):
+                        refused = (seq, result)  # maybe late; a real refusal repeats
+                        self._settle()
+                        break
+                    texts = self._linger_for_text(t0)
+                    said = f": {'; '.join(texts)}" if texts else ""
+                    raise VehicleRejected(
+                        f"the vehicle refused to send item {seq} of {count} with "
+                        f"{mission_result_name(result)}{said}",
+                        mission_result_name(result),
+                    )
+        self._send(
+            mavlink2.MAVLink_mission_ack_message(
+                v.system_id,
+                v.component_id,
+                MavMissionResult.MAV_MISSION_ACCEPTED,
+                _MISSION_TYPE_MISSION,
+            )
+        )
+        return items
+
+    def clear(self, *, timeout_s: float = 15.0) -> None:
+        """Delete the vehicle's mission (MISSION_CLEAR_ALL, answered by MISSION_ACK)."""
+        v = self.vehicle
+        self._drain()
+        t0 = time.monotonic()
+        self._request(
+            mavlink2.MAVLink_mission_clear_all_message(
+                v.system_id, v.component_id, _MISSION_TYPE_MISSION
+            ),
+            lambda m: (
+                m.get_type() == "MISSION_ACK"
+                and self._for_us(m)
+                and int(m.type) == MavMissionResult.MAV_MISSION_ACCEPTED
+            ),
+            what="MISSION_CLEAR_ALL",
+            deadline=t0 + timeout_s,
+            t0=t0,
+        )
+
+    def _request(
+        self,
+        request: Any,
+        answered: Callable[[Any], bool],
+        *,
+        what: str,
+        deadline: float,
+        t0: float,
+        refusals: frozenset[int] | None = None,
+        attempts: int | None = None,
+    ) -> Any:
+        """Send ``request`` until a message satisfying ``answered`` arrives (spec retries).
+
+        A refusing MISSION_ACK counts only when the vehicle repeats it to the resent request:
+        a single one may be a late answer to something else (ArduPilot acks a duplicated last
+        item with ERROR after the upload it belonged to has ended).
+        """
+        timing = self.timing
+        refused: int | None = None
+        tries, limit = 0, attempts or timing.retries
+        while tries < limit and time.monotonic() < deadline:
+            tries += 1
+            self._send(request)
+            end = min(deadline, time.monotonic() + timing.retry_s)
+            while time.monotonic() < end:
+                msg = self._next(_POLL_S)
+                if msg is None:
+                    continue
+                if answered(msg):
+                    return msg
+                if msg.get_type() != "MISSION_ACK" or not self._for_us(msg):
+                    continue
+                result = int(msg.type)
+                if result == MavMissionResult.MAV_MISSION_ACCEPTED:
+                    continue
+                if refusals is not None and result not in refusals:
+                    continue  # not an answer this request can get: a late one to another
+                if result == refused:
+                    texts = self._linger_for_text(t0)
+                    said = f": {'; '.join(texts)}" if texts else ""
+                    name = mission_result_name(result)
+                    raise VehicleRejected(f"the vehicle answered {what} with {name}{said}", name)
+                refused = result
+                self._settle()
+                break  # ask again; a real refusal will repeat
+        raise UploadTimeout(
+            f"the vehicle on {self._name} did not answer {what} "
+            f"({tries} tries, {timing.retry_s:g} s apart)"
+        )
+
+
+def _item_from_msg(msg: Any, is_int: bool) -> MissionItem:
+    """A MissionItem from MISSION_ITEM_INT (x/y integers) or MISSION_ITEM (x/y floats)."""
+    frame = NON_INT_FRAME_OF.get(int(msg.frame), int(msg.frame))
+    if is_int:
+        x, y = decode_xy(frame, int(msg.x), int(msg.y))
+    else:
+        x, y = float(msg.x), float(msg.y)
+    return MissionItem(
+        seq=int(msg.seq),
+        frame=frame,
+        command=int(msg.command),
+        current=1 if msg.current else 0,
+        autocontinue=1 if msg.autocontinue else 0,
+        param1=float(msg.param1),
+        param2=float(msg.param2),
+        param3=float(msg.param3),
+        param4=float(msg.param4),
+        x=x,
+        y=y,
+        z=float(msg.z),
+    )
+
+
+def connect(
+    connection: str | Endpoint,
+    *,
+    baud: int | None = None,
+    timing: ProtocolTiming | None = None,
+    target_system: int | None = None,
+) -> PymavlinkClient:
+    """Open a pymavlink-backed client (see :meth:`PymavlinkClient.connect`)."""
+    return PymavlinkClient.connect(
+        connection, baud=baud, timing=timing, target_system=target_system
+    )

@@ -1,0 +1,394 @@
+"""Path -> mission items: straights to waypoints, arcs sampled within a chord tolerance.
+
+The path is in metres; ``to_lonlat(x, y)`` (arrays in, arrays out) maps it to degrees only here,
+at the MAVLink boundary. Collinear straights collapse into one leg; each Dubins arc becomes
+the fewest equal chords whose sagitta stays within ``arc_tolerance_m``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from mission_planner.coverage.types import COVERAGE, Arc, Kind, Path, Straight
+from mission_planner.errors import InvalidOption, TooManyItems
+from mission_planner.mission.mavlink_enums import MavCmd, MavFrame
+from mission_planner.mission.profiles import VehicleProfile
+from mission_planner.mission.types import Mission, MissionItem, home_item
+
+__all__ = [
+    "ToLonLat",
+    "TrackPoints",
+    "arc_steps",
+    "build_items",
+    "build_mission",
+    "check_item_limit",
+    "mission_length_m",
+    "track_points",
+]
+
+ToLonLat = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
+
+# Largest angle one chord may span, even where the tolerance would allow more: beyond a quarter
+# turn two points no longer tell the autopilot which way round the turn goes.
+_MAX_CHORD_ANGLE_RAD = math.pi / 2
+# Vertices closer than this to the line through their neighbours are collinear (metres).
+_COLLINEAR_EPS_M = 1e-6
+
+
+@dataclass(frozen=True)
+class TrackPoints:
+    """The path as a polyline of vertices (metres) the vehicle is sent to, in order.
+
+    ``kind_in[i]`` is the kind of the piece ending at vertex ``i`` (None for the start) and
+    ``kind_out[i]`` that of the piece leaving it (None for the end).
+    """
+
+    xy_m: np.ndarray  # (n, 2)
+    kind_in: tuple[Kind | None, ...]
+    kind_out: tuple[Kind | None, ...]
+
+    def __len__(self) -> int:
+        return int(self.xy_m.shape[0])
+
+    @property
+    def leg_lengths_m(self) -> np.ndarray:
+        """Length of each chord between consecutive vertices, (n-1,)."""
+        return np.hypot(*np.diff(self.xy_m, axis=0).T)
+
+    def starts_pass(self, i: int) -> bool:
+        """A coverage run begins at vertex ``i``."""
+        return self.kind_out[i] == COVERAGE and self.kind_in[i] != COVERAGE
+
+    def ends_pass(self, i: int) -> bool:
+        """A coverage run ends at vertex ``i``."""
+        return self.kind_in[i] == COVERAGE and self.kind_out[i] != COVERAGE
+
+
+def arc_steps(radius_m: float, angle_rad: float, tolerance_m: float) -> int:
+    """Fewest equal chords for an arc so that each chord's sagitta is <= ``tolerance_m``.
+
+    A chord spanning ``t`` radians departs from the arc by ``r (1 - cos(t / 2))`` at most.
+    """
+    if tolerance_m <= 0:
+        raise InvalidOption(f"arc tolerance must be > 0 m, got {tolerance_m}")
+    if angle_rad <= 0:
+        return 0
+    cos_half = 1.0 - tolerance_m / radius_m
+    max_step = 2.0 * math.acos(max(-1.0, cos_half))
+    max_step = min(max_step, _MAX_CHORD_ANGLE_RAD)
+    return max(1, math.ceil(angle_rad / max_step - 1e-12))
+
+
+def track_points(path: Path, arc_tolerance_m: float) -> TrackPoints:
+    """Vertices of the path's waypoint polyline: straight ends, arc chord ends, collinear merged."""
+    if not path.segments:
+        raise InvalidOption("cannot build a mission from an empty path")
+    start = path.start
+    pts: list[np.ndarray] = [np.array([start.x_m, start.y_m])]
+    kinds: list[Kind] = []  # kind of the piece ending at pts[i + 1]
+    for seg in path.segments:
+        if seg.length_m <= 1e-9:
+            continue
+        if isinstance(seg, Straight):
+            end = seg.pose_at(seg.length_m)
+            pts.append(end[:2])
+            kinds.append(seg.kind)
+        elif isinstance(seg, Arc):
+            n = arc_steps(seg.radius_m, seg.angle_rad, arc_tolerance_m)
+            s = np.linspace(0.0, seg.length_m, n + 1)[1:]
+            for pose in seg.pose_at(s):
+                pts.append(pose[:2])
+                kinds.append(seg.kind)
+        else:  # pragma: no cover - Segment is a closed union
+            raise TypeError(f"unknown path segment {type(seg).__name__}")
+    xy = np.array(pts, dtype=float)
+    keep = _non_collinear(xy, kinds)
+    xy = xy[keep]
+    kept_kinds = [kinds[i - 1] for i in np.flatnonzero(keep)[1:]]
+    kind_in: tuple[Kind | None, ...] = (None, *kept_kinds)
+    kind_out: tuple[Kind | None, ...] = (*kept_kinds, None)
+    return TrackPoints(xy, kind_in, kind_out)
+
+
+def _non_collinear(xy: np.ndarray, kinds: Sequence[Kind]) -> np.ndarray:
+    """Mask of vertices to keep: drop interior ones on the straight line through their neighbours.
+
+    A vertex where the kind changes (a pass starts or ends) is always kept. Removal is greedy
+    from the last kept vertex, so a long run of collinear pieces collapses into one leg.
+    """
+    n = xy.shape[0]
+    keep = np.ones(n, dtype=bool)
+    anchor = 0
+    for i in range(1, n - 1):
+        if kinds[i - 1] != kinds[i]:
+            anchor = i
+            continue
+        a, b, c = xy[anchor], xy[i], xy[i + 1]
+        ac = c - a
+        length = math.hypot(ac[0], ac[1])
+        ab = b - a
+        if length <= _COLLINEAR_EPS_M:
+            # Degenerate (zero-length) leg: b duplicates the anchor.
+            if math.hypot(ab[0], ab[1]) <= _COLLINEAR_EPS_M:
+                keep[i] = False
+            else:
+                anchor = i
+            continue
+        cross = abs(ac[0] * ab[1] - ac[1] * ab[0]) / length
+        along = (ab[0] * ac[0] + ab[1] * ac[1]) / length
+        if cross <= _COLLINEAR_EPS_M and 0.0 <= along <= length:
+            keep[i] = False
+        else:
+            anchor = i
+    return keep
+
+
+def check_item_limit(count: int, max_items: int, *, arc_tolerance_m: float | None = None) -> None:
+    """Raise TooManyItems naming the count, the limit and the options that reduce the count."""
+    if count <= max_items:
+        return
+    now = f" (now {arc_tolerance_m:g} m)" if arc_tolerance_m is not None else ""
+    err = TooManyItems(
+        f"the mission has {count} items but the vehicle stores at most {max_items} (home "
+        f"included). Reduce them with a coarser --arc-tolerance{now}, a larger --swath-width "
+        "or --turn-radius, or without --camera-trigger; fly it as several sorties with --split "
+        "(or --max-length); or raise --max-items if the autopilot has more mission storage"
+    )
+    err.count = count  # type: ignore[attr-defined]
+    err.limit = max_items  # type: ignore[attr-defined]
+    raise err
+
+
+def _q_deg(v: float) -> float:
+    """Degrees on MAVLink's 1e-7 grid, so files, wire and read-back agree exactly."""
+    return round(v * 1e7) / 1e7
+
+
+def _q_alt(v: float) -> float:
+    return round(v * 100.0) / 100.0
+
+
+def build_items(
+    points: TrackPoints,
+    to_lonlat: ToLonLat,
+    profile: VehicleProfile,
+    *,
+    home_lonlat: tuple[float, float],
+    camera_trigger_m: float | None = None,
+    land_heading_deg: float | None = None,
+    final_heading_rad: float | None = None,
+    home_alt_m: float = 0.0,
+) -> list[MissionItem]:
+    """The item list for one track: home, vehicle preamble, waypoints, sensor and end items.
+
+    Item numbering (``seq``) is final. ``final_heading_rad`` (internal convention, CCW from
+    +easting) orients a plane's landing approach when ``land_heading_deg`` is not given.
+    """
+    if camera_trigger_m is not None and not (
+        math.isfinite(camera_trigger_m) and camera_trigger_m > 0
+    ):
+        raise InvalidOption(f"--camera-trigger must be a distance > 0 m, got {camera_trigger_m}")
+    home_lon, home_lat = home_lonlat
+    lon, lat = to_lonlat(points.xy_m[:, 0], points.xy_m[:, 1])
+    lon = np.asarray(lon, dtype=float)
+    lat = np.asarray(lat, dtype=float)
+    alt = _q_alt(profile.altitude_m)
+    frame = MavFrame.GLOBAL_RELATIVE_ALT
+    out: list[MissionItem] = [home_item(_q_deg(home_lat), _q_deg(home_lon), home_alt_m)]
+
+    def add(
+        command: int,
+        fr: int,
+        p: Sequence[float] = (),
+        x: float = 0.0,
+        y: float = 0.0,
+        z: float = 0.0,
+    ) -> None:
+        p1, p2, p3, p4 = [float(v) for v in p] + [0.0] * (4 - len(p))
+        out.append(MissionItem(len(out), int(fr), int(command), 0, 1, p1, p2, p3, p4, x, y, z))
+
+    def waypoint(i: int) -> None:
+        add(
+            MavCmd.NAV_WAYPOINT,
+            frame,
+            (0.0, profile.acceptance_radius_m, 0.0, 0.0),
+            _q_deg(lat[i]),
+            _q_deg(lon[i]),
+            alt,
+        )
+
+    def trigger(distance_m: float) -> None:
+        add(MavCmd.DO_SET_CAM_TRIGG_DIST, MavFrame.MISSION, (distance_m, 0.0, 0.0, 0.0))
+
+    if profile.name == "plane":
+        add(
+            MavCmd.NAV_TAKEOFF,
+            frame,
+            (profile.takeoff_pitch_deg,),
+            _q_deg(home_lat),
+            _q_deg(home_lon),
+            alt,
+        )
+    add(MavCmd.DO_CHANGE_SPEED, MavFrame.MISSION, (profile.speed_type, profile.speed_m_s, -1.0))
+
+    start_off_home = _distance_m(home_lat, home_lon, lat[0], lon[0]) > profile.acceptance_radius_m
+    for i in range(len(points)):
+        if i > 0 or start_off_home:
+            waypoint(i)
+        if camera_trigger_m is not None:
+            if points.ends_pass(i):
+                trigger(0.0)
+            if points.starts_pass(i):
+                trigger(camera_trigger_m)
+
+    end = profile.end
+    if end == "rtl":
+        add(MavCmd.NAV_RETURN_TO_LAUNCH, MavFrame.MISSION)
+    elif end == "hold":
+        radius = profile.turn_radius_m if profile.name == "plane" else 0.0
+        add(
+            MavCmd.NAV_LOITER_UNLIM,
+            frame,
+            (0.0, 0.0, radius, 0.0),
+            _q_deg(home_lat),
+            _q_deg(home_lon),
+            alt,
+        )
+    elif end == "land":
+        heading = _approach_heading(
+            land_heading_deg, final_heading_rad, home_lat, home_lon, float(lat[-1]), float(lon[-1])
+        )
+        alat, alon = _offset_deg(home_lat, home_lon, -profile.land_approach_m, heading)
+        alat_q, alon_q = _q_deg(alat), _q_deg(alon)
+        approach_alt = _q_alt(profile.land_approach_alt_m)
+        add(MavCmd.DO_LAND_START, frame, (), alat_q, alon_q, approach_alt)
+        add(
+            MavCmd.NAV_WAYPOINT,
+            frame,
+            (0.0, profile.acceptance_radius_m),
+            alat_q,
+            alon_q,
+            approach_alt,
+        )
+        add(MavCmd.NAV_LAND, frame, (), _q_deg(home_lat), _q_deg(home_lon), 0.0)
+    else:  # pragma: no cover - profiles validate their end action
+        raise InvalidOption(f"unknown end action {end!r}")
+    return out
+
+
+_EARTH_RADIUS_M = 6_371_008.8
+
+
+def _approach_heading(
+    land_heading_deg: float | None,
+    final_heading_rad: float | None,
+    home_lat: float,
+    home_lon: float,
+    last_lat: float,
+    last_lon: float,
+) -> float:
+    """Direction of the landing run (radians CCW from east): the user's, else straight in.
+
+    "Straight in" is from the last track point to home; when the track already ends at home,
+    the path's own final heading. The few degrees between grid and true north do not matter
+    for an approach line.
+    """
+    if land_heading_deg is not None:
+        return math.pi / 2 - math.radians(land_heading_deg)
+    east = math.radians(home_lon - last_lon) * math.cos(math.radians(home_lat))
+    north = math.radians(home_lat - last_lat)
+    if _EARTH_RADIUS_M * math.hypot(east, north) > 1.0 or final_heading_rad is None:
+        return math.atan2(north, east) if (east or north) else 0.0
+    return final_heading_rad
+
+
+def _offset_deg(
+    lat: float, lon: float, distance_m: float, heading_rad: float
+) -> tuple[float, float]:
+    """The point ``distance_m`` along ``heading_rad`` (CCW from east) from lat/lon, locally flat."""
+    dn = distance_m * math.sin(heading_rad)
+    de = distance_m * math.cos(heading_rad)
+    dlat = math.degrees(dn / _EARTH_RADIUS_M)
+    dlon = math.degrees(de / (_EARTH_RADIUS_M * math.cos(math.radians(lat))))
+    return lat + dlat, lon + dlon
+
+
+_NAV_TARGETS = frozenset(
+    {MavCmd.NAV_WAYPOINT, MavCmd.NAV_LOITER_UNLIM, MavCmd.NAV_LAND, MavCmd.NAV_TAKEOFF}
+)
+
+
+def mission_length_m(items: Sequence[MissionItem]) -> float:
+    """Distance flown from home through every positioned NAV item, and home again on RTL.
+
+    Measured on the items themselves (degrees), so it includes what the track does not: the
+    landing approach, and the straight way home that RTL, hold and land all take.
+    """
+    if not items:
+        return 0.0
+    lat, lon = items[0].x, items[0].y
+    total = 0.0
+    for it in items[1:]:
+        if it.command in _NAV_TARGETS and it.is_global:
+            total += _distance_m(lat, lon, it.x, it.y)
+            lat, lon = it.x, it.y
+        elif it.command == MavCmd.NAV_RETURN_TO_LAUNCH:
+            total += _distance_m(lat, lon, items[0].x, items[0].y)
+            lat, lon = items[0].x, items[0].y
+    return total
+
+
+def _distance_m(lat1: float, lon1: float, lat2: float, lon2: float) -> float:
+    """Short distances on the sphere (equirectangular; exact enough under a few km)."""
+    r = _EARTH_RADIUS_M
+    dlat = math.radians(lat2 - lat1)
+    dlon = math.radians(lon2 - lon1) * math.cos(math.radians((lat1 + lat2) / 2))
+    return r * math.hypot(dlat, dlon)
+
+
+def build_mission(
+    path: Path,
+    to_lonlat: ToLonLat,
+    profile: VehicleProfile,
+    *,
+    home_lonlat: tuple[float, float],
+    arc_tolerance_m: float = 0.3,
+    camera_trigger_m: float | None = None,
+    max_items: int | None = None,
+    land_heading_deg: float | None = None,
+    home_alt_m: float = 0.0,
+) -> Mission:
+    """A whole mission for ``path`` (metres) on ``profile``; raises TooManyItems over the limit.
+
+    ``home_lonlat`` is the launch point (lon, lat in degrees), written as item 0. ``max_items``
+    overrides the profile's limit (``--max-items``). Plane missions take off at home, fly the
+    path at ``profile.altitude_m`` and end as ``profile.end`` says (a landing approach along
+    ``land_heading_deg``, compass degrees, or along the path's last heading).
+    """
+    limit = profile.max_items if max_items is None else max_items
+    if limit < 2:
+        raise InvalidOption(f"--max-items must be >= 2, got {limit}")
+    points = track_points(path, arc_tolerance_m)
+    items = build_items(
+        points,
+        to_lonlat,
+        profile,
+        home_lonlat=home_lonlat,
+        camera_trigger_m=camera_trigger_m,
+        land_heading_deg=land_heading_deg,
+        final_heading_rad=path.end.heading_rad,
+        home_alt_m=home_alt_m,
+    )
+    check_item_limit(len(items), limit, arc_tolerance_m=arc_tolerance_m)
+    return Mission(
+        items=tuple(items),
+        vehicle=profile.name,
+        home_lat_deg=items[0].x,
+        home_lon_deg=items[0].y,
+        home_alt_m=home_alt_m,
+        speed_m_s=profile.speed_m_s,
+    )

@@ -1,0 +1,132 @@
+"""Vehicle profiles: what an ArduPilot boat or plane needs in its mission, chosen by name.
+
+A profile is plain data (speeds, radii, altitudes, item limit, MAVLink vehicle/firmware types).
+``get_profile`` looks one up and applies the user's overrides; an unknown name lists the choices.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import Literal
+
+from mission_planner.errors import InvalidOption
+from mission_planner.mission.mavlink_enums import MavAutopilot, MavType
+
+__all__ = ["END_ACTIONS", "PROFILES", "EndAction", "VehicleProfile", "get_profile"]
+
+EndAction = Literal["rtl", "hold", "land"]
+END_ACTIONS: tuple[str, ...] = ("rtl", "hold", "land")
+
+
+@dataclass(frozen=True)
+class VehicleProfile:
+    """Mission defaults for one kind of vehicle.
+
+    ``altitude_m`` is relative to home (a boat's is 0). ``max_items`` counts item 0 (home);
+    655 is what ArduPilot fits in the mission storage of 16 KB-storage boards.
+    ``speed_type`` is DO_CHANGE_SPEED's param1 (0 airspeed, 1 ground speed).
+    """
+
+    name: str
+    firmware: str
+    mav_type: int
+    mav_autopilot: int
+    speed_m_s: float
+    speed_type: int
+    turn_radius_m: float
+    altitude_m: float
+    acceptance_radius_m: float
+    max_items: int
+    end: EndAction
+    ends_allowed: tuple[str, ...]
+    takeoff_pitch_deg: float = 0.0
+    land_approach_m: float = 0.0
+    land_approach_alt_m: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("speed_m_s", "turn_radius_m", "acceptance_radius_m"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise InvalidOption(f"vehicle {self.name}: {name} must be > 0, got {value}")
+        if not (math.isfinite(self.altitude_m) and self.altitude_m >= 0):
+            raise InvalidOption(
+                f"vehicle {self.name}: altitude_m must be >= 0, got {self.altitude_m}"
+            )
+        if not 2 <= self.max_items <= 0xFFFF:
+            raise InvalidOption(
+                f"vehicle {self.name}: max_items must be 2..65535, got {self.max_items}"
+            )
+        if self.end not in self.ends_allowed:
+            raise InvalidOption(
+                f"vehicle {self.name}: end action {self.end!r} is not one of "
+                f"{', '.join(self.ends_allowed)}"
+            )
+
+
+PROFILES: dict[str, VehicleProfile] = {
+    "boat": VehicleProfile(
+        name="boat",
+        firmware="ArduRover",
+        mav_type=MavType.SURFACE_BOAT,
+        mav_autopilot=MavAutopilot.ARDUPILOTMEGA,
+        speed_m_s=2.0,
+        speed_type=1,
+        turn_radius_m=8.0,
+        altitude_m=0.0,
+        acceptance_radius_m=2.0,
+        max_items=655,
+        end="rtl",
+        ends_allowed=("rtl", "hold"),
+    ),
+    "plane": VehicleProfile(
+        name="plane",
+        firmware="ArduPlane",
+        mav_type=MavType.FIXED_WING,
+        mav_autopilot=MavAutopilot.ARDUPILOTMEGA,
+        speed_m_s=18.0,
+        speed_type=0,
+        turn_radius_m=50.0,
+        altitude_m=100.0,
+        acceptance_radius_m=10.0,
+        max_items=655,
+        end="land",
+        ends_allowed=("rtl", "hold", "land"),
+        takeoff_pitch_deg=15.0,
+        land_approach_m=400.0,
+        land_approach_alt_m=30.0,
+    ),
+}
+
+
+def get_profile(
+    name: str,
+    *,
+    speed_m_s: float | None = None,
+    turn_radius_m: float | None = None,
+    altitude_m: float | None = None,
+    acceptance_radius_m: float | None = None,
+    max_items: int | None = None,
+    end: str | None = None,
+) -> VehicleProfile:
+    """The profile called ``name`` with any given overrides applied (and checked)."""
+    try:
+        base = PROFILES[name]
+    except KeyError:
+        raise InvalidOption(
+            f"unknown vehicle {name!r}; choose one of {', '.join(sorted(PROFILES))}"
+        ) from None
+    if end is not None and end not in END_ACTIONS:
+        raise InvalidOption(f"unknown end action {end!r}; choose one of {', '.join(END_ACTIONS)}")
+    overrides = {
+        "speed_m_s": speed_m_s,
+        "turn_radius_m": turn_radius_m,
+        "altitude_m": altitude_m,
+        "acceptance_radius_m": acceptance_radius_m,
+        "max_items": max_items,
+        "end": end,
+    }
+    changes = {k: v for k, v in overrides.items() if v is not None}
+    if name == "boat" and changes.get("altitude_m", 0.0) != 0.0:
+        raise InvalidOption("vehicle boat: --altitude applies to planes only (a boat's is 0)")
+    return replace(base, **changes)

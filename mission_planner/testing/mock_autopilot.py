@@ -1,0 +1,847 @@
+"""A mock ArduPilot autopilot: a real MAVLink 2 endpoint on loopback UDP and TCP, for tests.
+
+It sends HEARTBEATs as an ArduRover boat or an ArduPlane and answers the vehicle side of the
+mission protocol the way ArduPilot's ``MissionItemProtocol`` and ``AP_Mission`` do:
+
+* MISSION_COUNT over the item limit: MISSION_ACK NO_SPACE and STATUSTEXT "Only N items are
+  supported"; otherwise the stored mission is truncated to the count and items are requested
+  one by one with the legacy MISSION_REQUEST (MISSION_REQUEST_INT as an option);
+* a silent GCS is re-requested after ``rerequest_s`` (ArduPilot: 1 s) and given up on after
+  ``upload_timeout_s`` (8 s: STATUSTEXT "Mission upload timeout", ack OPERATION_CANCELLED);
+* an item out of sequence gets an INVALID_SEQUENCE ack and the transfer goes on; an item that
+  cannot be stored (unknown command, bad frame, NaN, bad lat/lon) ends it with that error;
+  an item when no upload is running gets an ERROR ack;
+* items are stored as ArduPilot stores them (lat/lon as 1e-7 degree integers, altitude as
+  centimetres truncated, command params packed into ArduPilot's small fields, Rover and Plane
+  differently) and read back from that storage, item 0 being the vehicle's home.
+
+Faults can be injected: packet drop each way, duplication, delay and jitter, reordering, and a
+reboot in the middle of an upload. Use it as a context manager (it runs in a thread on
+OS-chosen ports) or from the command line:
+``python -m mission_planner.testing.mock_autopilot --port 14550 --vehicle boat --drop 0.2``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import heapq
+import itertools
+import math
+import random
+import selectors
+import socket
+import sys
+import threading
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+from pymavlink.dialects.v20 import ardupilotmega as mavlink2
+
+from mission_planner.mission.mavlink_enums import (
+    LOCATION_COMMANDS,
+    MavAutopilot,
+    MavCmd,
+    MavFrame,
+    MavMissionResult,
+    MavType,
+)
+from mission_planner.mission.types import MissionItem
+
+__all__ = ["Faults", "MockAutopilot", "MockTiming", "main"]
+
+_R = MavMissionResult
+_VEHICLES = {
+    "boat": (MavType.SURFACE_BOAT, "ArduRover"),
+    "plane": (MavType.FIXED_WING, "ArduPlane"),
+}
+_LOCATION_ALT_MAX_M = 83000.0
+
+
+@dataclass(frozen=True)
+class Faults:
+    """What goes wrong on the link. Rates are probabilities per packet, times in seconds."""
+
+    drop_in: float = 0.0
+    drop_out: float = 0.0
+    duplicate: float = 0.0
+    delay_s: float = 0.0
+    jitter_s: float = 0.0
+    reorder: float = 0.0
+    reboot_after_items: int | None = None
+    reboot_s: float = 1.0
+
+    @classmethod
+    def lossy(cls, rate: float, **more: Any) -> Faults:
+        """Drop ``rate`` of the packets each way."""
+        return cls(drop_in=rate, drop_out=rate, **more)
+
+
+@dataclass(frozen=True)
+class MockTiming:
+    """Vehicle-side timers (ArduPilot's defaults); shorten them to make tests fast."""
+
+    rerequest_s: float = 1.0
+    upload_timeout_s: float = 8.0
+    heartbeat_s: float = 1.0
+
+
+@dataclass
+class _Stats:
+    packets_in: int = 0
+    packets_out: int = 0
+    dropped_in: int = 0
+    dropped_out: int = 0
+    duplicated: int = 0
+    reordered: int = 0
+    requests: int = 0
+    rerequests: int = 0
+    items_stored: int = 0
+    uploads_started: int = 0
+    uploads_accepted: int = 0
+    uploads_failed: int = 0
+    reboots: int = 0
+    counts_received: int = 0
+
+
+@dataclass
+class _Link:
+    """One GCS connection: a UDP peer address or a TCP socket, with its own parser."""
+
+    name: str
+    parser: Any
+    udp_addr: tuple | None = None
+    sock: socket.socket | None = None
+    held: bytes | None = None
+    held_at: float = 0.0
+
+
+@dataclass
+class _Upload:
+    link: _Link
+    sysid: int
+    compid: int
+    request_i: int
+    request_last: int
+    last_receive: float
+    last_request: float
+    warned_item: bool = False
+
+
+class MockAutopilot:
+    """An ArduPilot-like vehicle on loopback; see the module docstring for what it does."""
+
+    def __init__(
+        self,
+        vehicle: str = "boat",
+        *,
+        host: str = "127.0.0.1",
+        udp_port: int | None = 0,
+        tcp_port: int | None = 0,
+        udp_out: tuple[str, int] | None = None,
+        max_items: int = 655,
+        request_int: bool = False,
+        home: tuple[float, float, float] = (45.0, 10.0, 200.0),
+        system_id: int = 1,
+        component_id: int = 1,
+        faults: Faults | None = None,
+        timing: MockTiming | None = None,
+        seed: int = 0,
+    ) -> None:
+        if vehicle not in _VEHICLES:
+            raise ValueError(f"vehicle must be one of {sorted(_VEHICLES)}, got {vehicle!r}")
+        self.vehicle = vehicle
+        self.mav_type, self.firmware = _VEHICLES[vehicle]
+        self.max_items = max_items
+        self.request_int = request_int
+        self.home = home
+        self.faults = faults or Faults()
+        self.timing = timing or MockTiming()
+        self.stats = _Stats()
+        self._rng = random.Random(seed)
+        self._mav = mavlink2.MAVLink(None, srcSystem=system_id, srcComponent=component_id)
+        self._sel = selectors.DefaultSelector()
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._links: dict[Any, _Link] = {}
+        self._queue: list[tuple[float, int, _Link | None, bytes]] = []
+        self._tie = itertools.count()
+        self._storage: list[MissionItem] = [self._home_item()]
+        self._upload: _Upload | None = None
+        self._rebooting_until = 0.0
+        self._reboot_armed = self.faults.reboot_after_items is not None
+        self._last_heartbeat = -1e9
+        self._udp: socket.socket | None = None
+        self._tcp: socket.socket | None = None
+        if udp_port is not None:
+            self._udp = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+            self._udp.bind((host, udp_port))
+            self._udp.setblocking(False)
+            self._sel.register(self._udp, selectors.EVENT_READ, "udp")
+            if udp_out is not None:
+                self._link_for_udp(udp_out)
+        if tcp_port is not None:
+            self._tcp = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+            self._tcp.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+            self._tcp.bind((host, tcp_port))
+            self._tcp.listen(4)
+            self._tcp.setblocking(False)
+            self._sel.register(self._tcp, selectors.EVENT_READ, "listen")
+        self.host = host
+
+    # ---------------------------------------------------------------- public API
+
+    @property
+    def udp_port(self) -> int:
+        """The UDP port the mock listens on (OS-chosen when constructed with 0)."""
+        if self._udp is None:
+            raise RuntimeError("this mock has no UDP endpoint")
+        return int(self._udp.getsockname()[1])
+
+    @property
+    def tcp_port(self) -> int:
+        """The TCP port the mock accepts connections on."""
+        if self._tcp is None:
+            raise RuntimeError("this mock has no TCP endpoint")
+        return int(self._tcp.getsockname()[1])
+
+    @property
+    def udp_connection(self) -> str:
+        """What a GCS passes as ``--connection`` to reach the mock over UDP."""
+        return f"udpout:{self.host}:{self.udp_port}"
+
+    @property
+    def tcp_connection(self) -> str:
+        """What a GCS passes as ``--connection`` to reach the mock over TCP."""
+        return f"tcp:{self.host}:{self.tcp_port}"
+
+    def mission(self) -> tuple[MissionItem, ...]:
+        """The stored mission as a GCS would read it back (item 0 is home)."""
+        with self._lock:
+            return (self._home_item(), *self._storage[1:])
+
+    def set_faults(self, faults: Faults) -> None:
+        """Change the injected faults while running (a reboot fault re-arms)."""
+        with self._lock:
+            self.faults = faults
+            self._reboot_armed = faults.reboot_after_items is not None
+
+    def start(self) -> MockAutopilot:
+        """Serve in a background thread."""
+        if self._thread is None:
+            self._thread = threading.Thread(target=self._run, name="mock-autopilot", daemon=True)
+            self._thread.start()
+        return self
+
+    def stop(self) -> None:
+        """Stop serving and close every socket."""
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=5.0)
+            self._thread = None
+        for link in list(self._links.values()):
+            if link.sock is not None:
+                link.sock.close()
+        for s in (self._udp, self._tcp):
+            if s is not None:
+                s.close()
+        self._sel.close()
+
+    def serve_forever(self) -> None:
+        """Serve in the calling thread until interrupted."""
+        self._run()
+
+    def __enter__(self) -> MockAutopilot:
+        return self.start()
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop()
+
+    # ---------------------------------------------------------------- event loop
+
+    def _run(self) -> None:
+        while not self._stop.is_set():
+            now = time.monotonic()
+            self._tick(now)
+            wait = 0.005
+            if self._queue:
+                wait = max(0.0, min(wait, self._queue[0][0] - now))
+            for key, _ in self._sel.select(timeout=wait):
+                self._readable(key)
+
+    def _tick(self, now: float) -> None:
+        with self._lock:
+            if self._rebooting_until and now >= self._rebooting_until:
+                self._rebooting_until = 0.0
+                self._broadcast_text(6, f"{self.firmware} V4.5.7 (mock)")
+            if self._rebooting_until:
+                return
+            if now - self._last_heartbeat >= self.timing.heartbeat_s:
+                self._last_heartbeat = now
+                hb = mavlink2.MAVLink_heartbeat_message(
+                    self.mav_type,
+                    MavAutopilot.ARDUPILOTMEGA,
+                    mavlink2.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
+                    0,
+                    mavlink2.MAV_STATE_STANDBY,
+                    3,
+                )
+                self._broadcast(hb)
+            self._update_upload(now)
+            while self._queue and self._queue[0][0] <= now:
+                _, _, link, data = heapq.heappop(self._queue)
+                if link is not None:
+                    self._write(link, data)
+            for link in self._links.values():
+                if link.held is not None and now - link.held_at > 0.05:
+                    data, link.held = link.held, None
+                    self._write(link, data)
+
+    def _readable(self, key: selectors.SelectorKey) -> None:
+        if key.data == "udp":
+            assert self._udp is not None
+            try:
+                data, addr = self._udp.recvfrom(65535)
+            except (BlockingIOError, ConnectionRefusedError):
+                return
+            self._received(self._link_for_udp(addr), data)
+        elif key.data == "listen":
+            assert self._tcp is not None
+            try:
+                sock, addr = self._tcp.accept()
+            except BlockingIOError:
+                return
+            sock.setblocking(False)
+            sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+            link = _Link(f"tcp:{addr[0]}:{addr[1]}", self._parser(), sock=sock)
+            self._links[sock] = link
+            self._sel.register(sock, selectors.EVENT_READ, "tcp")
+        else:
+            sock = key.fileobj
+            link = self._links[sock]
+            try:
+                data = sock.recv(65535)  # type: ignore[union-attr]
+            except BlockingIOError:
+                return
+            except OSError:
+                data = b""
+            if not data:
+                self._sel.unregister(sock)
+                del self._links[sock]
+                sock.close()  # type: ignore[union-attr]
+                return
+            self._received(link, data)
+
+    def _parser(self) -> Any:
+        parser = mavlink2.MAVLink(None)
+        parser.robust_parsing = True
+        return parser
+
+    def _link_for_udp(self, addr: tuple) -> _Link:
+        link = self._links.get(addr)
+        if link is None:
+            link = _Link(f"udp:{addr[0]}:{addr[1]}", self._parser(), udp_addr=addr)
+            self._links[addr] = link
+            self._last_heartbeat = -1e9  # greet a new GCS now rather than at the next beat
+        return link
+
+    def _received(self, link: _Link, data: bytes) -> None:
+        try:
+            msgs = link.parser.parse_buffer(data) or []
+        except mavlink2.MAVError:
+            return
+        with self._lock:
+            for msg in msgs:
+                if msg.get_type() == "BAD_DATA":
+                    continue
+                self.stats.packets_in += 1
+                if self._rebooting_until:
+                    continue
+                if self._rng.random() < self.faults.drop_in:
+                    self.stats.dropped_in += 1
+                    continue
+                self._handle(link, msg)
+
+    # ---------------------------------------------------------------- sending, with faults
+
+    def _pack(self, msg: Any) -> bytes:
+        data = msg.pack(self._mav)
+        self._mav.seq = (self._mav.seq + 1) % 256
+        return bytes(data)
+
+    def _broadcast(self, msg: Any) -> None:
+        data = self._pack(msg)
+        for link in list(self._links.values()):
+            self._emit(link, data)
+
+    def _broadcast_text(self, severity: int, text: str) -> None:
+        self._broadcast(mavlink2.MAVLink_statustext_message(severity, text.encode()[:50]))
+
+    def _reply(self, link: _Link, msg: Any) -> None:
+        self._emit(link, self._pack(msg))
+
+    def _emit(self, link: _Link, data: bytes) -> None:
+        f = self.faults
+        if self._rebooting_until:
+            return
+        if self._rng.random() < f.drop_out:
+            self.stats.dropped_out += 1
+            return
+        copies = 2 if self._rng.random() < f.duplicate else 1
+        self.stats.duplicated += copies - 1
+        for _ in range(copies):
+            delay = f.delay_s + (self._rng.random() * f.jitter_s if f.jitter_s else 0.0)
+            if delay > 0:
+                heapq.heappush(self._queue, (time.monotonic() + delay, next(self._tie), link, data))
+            else:
+                self._write(link, data)
+
+    def _write(self, link: _Link, data: bytes) -> None:
+        """Put bytes on the wire, holding one back now and then to reorder."""
+        if self._rebooting_until:
+            return
+        if link.held is None and self._rng.random() < self.faults.reorder:
+            link.held, link.held_at = data, time.monotonic()
+            self.stats.reordered += 1
+            return
+        self._raw_write(link, data)
+        if link.held is not None:
+            held, link.held = link.held, None
+            self._raw_write(link, held)
+
+    def _raw_write(self, link: _Link, data: bytes) -> None:
+        self.stats.packets_out += 1
+        try:
+            if link.udp_addr is not None and self._udp is not None:
+                self._udp.sendto(data, link.udp_addr)
+            elif link.sock is not None:
+                link.sock.sendall(data)
+        except OSError:
+            pass  # the GCS went away; a real vehicle keeps talking into the void too
+
+    # ---------------------------------------------------------------- mission protocol
+
+    def _ack(self, link: _Link, msg: Any, result: int) -> None:
+        self._reply(
+            link,
+            mavlink2.MAVLink_mission_ack_message(
+                msg.get_srcSystem(), msg.get_srcComponent(), result, 0
+            ),
+        )
+
+    def _handle(self, link: _Link, msg: Any) -> None:
+        kind = msg.get_type()
+        if getattr(msg, "mission_type", 0) != 0 and kind.startswith("MISSION_"):
+            self._ack(link, msg, _R.MAV_MISSION_UNSUPPORTED)
+            return
+        if kind == "MISSION_COUNT":
+            self._on_count(link, msg)
+        elif kind in ("MISSION_ITEM_INT", "MISSION_ITEM"):
+            self._on_item(link, msg, kind == "MISSION_ITEM_INT")
+        elif kind == "MISSION_REQUEST_LIST":
+            if self._upload is not None:
+                self._ack(link, msg, _R.MAV_MISSION_DENIED)
+                return
+            self._reply(
+                link,
+                mavlink2.MAVLink_mission_count_message(
+                    msg.get_srcSystem(), msg.get_srcComponent(), len(self._storage), 0
+                ),
+            )
+        elif kind in ("MISSION_REQUEST_INT", "MISSION_REQUEST"):
+            self._on_request(link, msg, kind == "MISSION_REQUEST_INT")
+        elif kind == "MISSION_CLEAR_ALL":
+            if self._upload is not None:
+                self._ack(link, msg, _R.MAV_MISSION_ERROR)
+                return
+            self._storage = [self._home_item()]
+            self._ack(link, msg, _R.MAV_MISSION_ACCEPTED)
+
+    def _on_count(self, link: _Link, msg: Any) -> None:
+        self.stats.counts_received += 1
+        up = self._upload
+        if up is not None and (msg.get_srcSystem(), msg.get_srcComponent()) != (
+            up.sysid,
+            up.compid,
+        ):
+            self._ack(link, msg, _R.MAV_MISSION_DENIED)
+            return
+        count = int(msg.count)
+        if count > self.max_items:
+            self._ack(link, msg, _R.MAV_MISSION_NO_SPACE)
+            self._broadcast_text(4, f"Only {self.max_items} items are supported")
+            self._upload = None
+            return
+        del self._storage[max(1, count) :]
+        if count == 0:
+            self._upload = None
+            self._ack(link, msg, _R.MAV_MISSION_ACCEPTED)
+            return
+        now = time.monotonic()
+        self._upload = _Upload(
+            link, msg.get_srcSystem(), msg.get_srcComponent(), 0, count - 1, now, now
+        )
+        self.stats.uploads_started += 1
+        self._send_request(self._upload)
+
+    def _send_request(self, up: _Upload) -> None:
+        if self.request_int:
+            req: Any = mavlink2.MAVLink_mission_request_int_message(
+                up.sysid, up.compid, up.request_i, 0
+            )
+        else:
+            req = mavlink2.MAVLink_mission_request_message(up.sysid, up.compid, up.request_i, 0)
+        self.stats.requests += 1
+        up.last_request = time.monotonic()
+        self._reply(up.link, req)
+
+    def _update_upload(self, now: float) -> None:
+        up = self._upload
+        if up is None:
+            return
+        if now - up.last_receive > self.timing.upload_timeout_s:
+            self._upload = None
+            self.stats.uploads_failed += 1
+            self._broadcast_text(4, "Mission upload timeout")
+            self._reply(
+                up.link,
+                mavlink2.MAVLink_mission_ack_message(
+                    up.sysid, up.compid, _R.MAV_MISSION_OPERATION_CANCELLED, 0
+                ),
+            )
+            return
+        if now - up.last_request > self.timing.rerequest_s:
+            self.stats.rerequests += 1
+            self._send_request(up)
+
+    def _on_item(self, link: _Link, msg: Any, is_int: bool) -> None:
+        up = self._upload
+        if up is None:
+            self._ack(link, msg, _R.MAV_MISSION_ERROR)
+            return
+        if not is_int and not up.warned_item:
+            up.warned_item = True
+            self._broadcast_text(4, "got MISSION_ITEM; GCS should send MISSION_ITEM_INT")
+        if int(msg.seq) != up.request_i:
+            self._ack(link, msg, _R.MAV_MISSION_INVALID_SEQUENCE)
+            return
+        if (msg.get_srcSystem(), msg.get_srcComponent()) != (up.sysid, up.compid):
+            self._ack(link, msg, _R.MAV_MISSION_DENIED)
+            return
+        result, stored = _store(msg, is_int, self.vehicle)
+        if result != _R.MAV_MISSION_ACCEPTED or stored is None:
+            self._ack(link, msg, result)
+            self._upload = None
+            self.stats.uploads_failed += 1
+            return
+        seq = up.request_i
+        if seq < len(self._storage):
+            if seq > 0:
+                self._storage[seq] = stored
+        else:
+            self._storage.append(stored)
+        self.stats.items_stored += 1
+        up.last_receive = time.monotonic()
+        up.request_i += 1
+        after = self.faults.reboot_after_items
+        if self._reboot_armed and after is not None and after <= up.request_i <= up.request_last:
+            self._reboot()
+            return
+        if up.request_i > up.request_last:
+            self._upload = None
+            self.stats.uploads_accepted += 1
+            self._broadcast_text(6, "Flight plan received")
+            self._ack(link, msg, _R.MAV_MISSION_ACCEPTED)
+            return
+        self._send_request(up)
+
+    def _reboot(self) -> None:
+        """Lose all transfer state and go silent for ``reboot_s``; storage keeps what it got."""
+        self._reboot_armed = False
+        self._upload = None
+        self.stats.reboots += 1
+        self._queue.clear()
+        for link in self._links.values():
+            link.held = None
+        self._rebooting_until = time.monotonic() + self.faults.reboot_s
+
+    def _on_request(self, link: _Link, msg: Any, is_int: bool) -> None:
+        if self._upload is not None:
+            self._ack(link, msg, _R.MAV_MISSION_DENIED)
+            return
+        seq = int(msg.seq)
+        if seq != 0 and seq >= len(self._storage):
+            self._reply(
+                link,
+                mavlink2.MAVLink_mission_count_message(
+                    msg.get_srcSystem(), msg.get_srcComponent(), len(self._storage), 0
+                ),
+            )
+            self._ack(link, msg, _R.MAV_MISSION_ERROR)
+            return
+        item = self._home_item() if seq == 0 else self._storage[seq]
+        sysid, compid = msg.get_srcSystem(), msg.get_srcComponent()
+        p = (item.param1, item.param2, item.param3, item.param4)
+        if is_int:
+            xi, yi = _e7(item.x), _e7(item.y)
+            if item.frame not in _GLOBAL:
+                xi, yi = round(item.x), round(item.y)
+            out: Any = mavlink2.MAVLink_mission_item_int_message(
+                sysid, compid, seq, item.frame, item.command, 0, 1, *p, xi, yi, item.z, 0
+            )
+        else:
+            # ArduPilot converts with single-precision floats: degrees * 1e-7f.
+            x, y = _legacy_xy(item)
+            out = mavlink2.MAVLink_mission_item_message(
+                sysid, compid, seq, item.frame, item.command, 0, 1, *p, x, y, item.z, 0
+            )
+        self._reply(link, out)
+
+    def _home_item(self) -> MissionItem:
+        lat, lon, alt = self.home
+        return MissionItem(
+            0,
+            MavFrame.GLOBAL,
+            MavCmd.NAV_WAYPOINT,
+            0,
+            1,
+            x=_e7(lat) / 1e7,
+            y=_e7(lon) / 1e7,
+            z=_cm_to_m(_alt_cm(alt)),
+        )
+
+
+# -------------------------------------------------------------------- ArduPilot storage model
+
+_GLOBAL = {MavFrame.GLOBAL, MavFrame.GLOBAL_RELATIVE_ALT, MavFrame.GLOBAL_TERRAIN_ALT}
+_ABSOLUTE_FRAMES = {MavFrame.MISSION, MavFrame.GLOBAL, MavFrame.GLOBAL_INT}
+_RELATIVE_FRAMES = {MavFrame.GLOBAL_RELATIVE_ALT, MavFrame.GLOBAL_RELATIVE_ALT_INT}
+_TERRAIN_FRAMES = {MavFrame.GLOBAL_TERRAIN_ALT, MavFrame.GLOBAL_TERRAIN_ALT_INT}
+_NAN_PARAM4_OK = {MavCmd.NAV_WAYPOINT, MavCmd.NAV_LAND, MavCmd.NAV_TAKEOFF}
+# Commands whose only stored param is param1 in 16 bits (cmd.p1 in AP_Mission).
+_P1_U16_ONLY = {
+    MavCmd.NAV_TAKEOFF,
+    MavCmd.NAV_CONTINUE_AND_CHANGE_ALT,
+    MavCmd.NAV_SPLINE_WAYPOINT,
+    MavCmd.DO_SET_HOME,
+    MavCmd.DO_SET_ROI,
+}
+
+
+def _legacy_xy(item: MissionItem) -> tuple[float, float]:
+    """x/y as ArduPilot puts them in a legacy MISSION_ITEM: int32 * 1e-7 in single precision."""
+    if item.frame not in _GLOBAL:
+        return item.x, item.y
+    scale = np.float32(1e-7)
+    return float(np.float32(_e7(item.x)) * scale), float(np.float32(_e7(item.y)) * scale)
+
+
+def _e7(deg: float) -> int:
+    return round(deg * 1e7)
+
+
+def _f32(v: float) -> float:
+    return float(np.float32(v))
+
+
+def _c_uint(v: float, bits: int) -> int:
+    """C's float -> unsigned conversion as ArduPilot relies on it (negative clamps to 0)."""
+    if math.isnan(v) or v <= 0:
+        return 0
+    return min(int(v), (1 << bits) - 1)
+
+
+def _c_int(v: float, bits: int) -> int:
+    if math.isnan(v):
+        return 0
+    lim = 1 << (bits - 1)
+    return max(-lim, min(int(v), lim - 1))
+
+
+def _alt_cm(alt_m: float) -> int:
+    """Location altitude: metres * 100 in single precision, truncated to whole centimetres."""
+    return int(np.float32(alt_m) * np.float32(100.0))
+
+
+def _cm_to_m(cm: int) -> float:
+    return float(np.float32(cm) / np.float32(100.0))
+
+
+def _store(msg: Any, is_int: bool, vehicle: str) -> tuple[int, MissionItem | None]:
+    """What ArduPilot stores for an incoming item, as it would send it back (or an error)."""
+    cmd = int(msg.command)
+    p = [_f32(msg.param1), _f32(msg.param2), _f32(msg.param3), _f32(msg.param4)]
+    for k, v in enumerate(p):
+        if math.isinf(v) or (math.isnan(v) and not (k == 3 and cmd in _NAN_PARAM4_OK)):
+            return _R.MAV_MISSION_INVALID_PARAM1 + k, None
+    if is_int:
+        lat_e7, lon_e7 = int(msg.x), int(msg.y)
+    else:
+        # ArduPilot multiplies the float degrees by 1e7 in single precision.
+        lat_e7 = int(np.float32(msg.x) * np.float32(1e7))
+        lon_e7 = int(np.float32(msg.y) * np.float32(1e7))
+    out = [0.0, 0.0, 0.0, 0.0]
+    if cmd == MavCmd.NAV_WAYPOINT:
+        if vehicle == "plane":
+            acp = min(0xFF, _c_uint(p[1], 16))
+            passby = min(0xFF, _c_uint(p[2], 16))
+            p1 = ((passby << 8) | (acp & 0xFF)) & 0xFFFF
+            out[1], out[2] = float(p1 & 0xFF), float(p1 >> 8)
+        else:
+            out[0] = float(_c_uint(p[0], 16))  # hold time, whole seconds
+    elif cmd == MavCmd.NAV_LOITER_UNLIM:
+        p1 = _c_uint(abs(p[2]), 16)
+        out[2] = -float(p1) if p[2] < 0 else float(p1)
+    elif cmd == MavCmd.NAV_LOITER_TURNS:
+        turns = _c_uint(p[0], 16)
+        radius = _c_uint(abs(p[2]), 16)
+        p1 = ((radius << 8) | (turns & 0xFF)) & 0xFFFF
+        out[0], out[2] = float(p1 & 0xFF), float(p1 >> 8)
+        if p[2] < 0:
+            out[2] = -out[2]
+        out[3] = 1.0 if p[3] > 0 else 0.0
+    elif cmd == MavCmd.NAV_LOITER_TIME:
+        out[0] = float(_c_uint(p[0], 16))
+        out[2] = -1.0 if p[2] < 0 else 1.0
+        out[3] = 1.0 if p[3] > 0 else 0.0
+    elif cmd == MavCmd.NAV_RETURN_TO_LAUNCH or cmd == MavCmd.DO_LAND_START:
+        pass
+    elif cmd == MavCmd.NAV_LAND:
+        out[0] = float(_c_uint(p[0], 16))
+        out[3] = -1.0 if p[3] < 0 else 1.0
+    elif cmd in _P1_U16_ONLY:
+        out[0] = float(_c_uint(p[0], 16))
+    elif cmd == MavCmd.NAV_LOITER_TO_ALT:
+        p1 = _c_uint(abs(p[1]), 16)
+        out[1] = -float(p1) if p[1] < 0 else float(p1)
+        out[3] = 1.0 if p[3] > 0 else 0.0
+    elif cmd in (MavCmd.CONDITION_DELAY, MavCmd.CONDITION_DISTANCE, MavCmd.DO_SET_CAM_TRIGG_DIST):
+        out[0] = p[0]
+    elif cmd == MavCmd.CONDITION_YAW:
+        out = [p[0], p[1], float(_c_int(p[2], 8)), float(_c_uint(p[3], 8))]
+    elif cmd == MavCmd.DO_JUMP:
+        out[0], out[1] = float(_c_uint(p[0], 16)), float(_c_int(p[1], 16))
+    elif cmd == MavCmd.DO_CHANGE_SPEED:
+        out[0], out[1], out[2] = float(_c_uint(p[0], 8)), p[1], p[2]
+    elif cmd == MavCmd.DO_SET_RELAY:
+        out[0], out[1] = float(_c_uint(p[0], 8)), float(_c_uint(p[1], 8))
+    elif cmd == MavCmd.DO_SET_SERVO:
+        out[0], out[1] = float(_c_uint(p[0], 8)), float(_c_uint(p[1], 16))
+    else:
+        return _R.MAV_MISSION_UNSUPPORTED, None
+    frame = MavFrame.GLOBAL  # ArduPilot leaves the frame of a non-location item at 0
+    x = y = z = 0.0
+    if cmd in LOCATION_COMMANDS:
+        if abs(lat_e7) > 90 * 10**7:
+            return _R.MAV_MISSION_INVALID_PARAM5_X, None
+        if abs(lon_e7) > 180 * 10**7:
+            return _R.MAV_MISSION_INVALID_PARAM6_Y, None
+        if math.isnan(msg.z) or abs(msg.z) >= _LOCATION_ALT_MAX_M:
+            return _R.MAV_MISSION_INVALID_PARAM7, None
+        f = int(msg.frame)
+        if f in _ABSOLUTE_FRAMES:
+            frame = MavFrame.GLOBAL
+        elif f in _RELATIVE_FRAMES:
+            frame = MavFrame.GLOBAL_RELATIVE_ALT
+        elif f in _TERRAIN_FRAMES:
+            frame = MavFrame.GLOBAL_TERRAIN_ALT
+        else:
+            return _R.MAV_MISSION_UNSUPPORTED_FRAME, None
+        x, y, z = lat_e7 / 1e7, lon_e7 / 1e7, _cm_to_m(_alt_cm(msg.z))
+    item = MissionItem(int(msg.seq), frame, cmd, 0, 1, *out, x=x, y=y, z=z)
+    return _R.MAV_MISSION_ACCEPTED, item
+
+
+# -------------------------------------------------------------------- command line
+
+
+def _parse_host_port(text: str) -> tuple[str, int]:
+    host, _, port = text.rpartition(":")
+    if not host or not port.isdigit():
+        raise argparse.ArgumentTypeError(f"expected HOST:PORT, got {text!r}")
+    return host, int(port)
+
+
+def _parse_home(text: str) -> tuple[float, float, float]:
+    parts = text.split(",")
+    if len(parts) not in (2, 3):
+        raise argparse.ArgumentTypeError(f"expected LAT,LON[,ALT], got {text!r}")
+    vals = [float(v) for v in parts]
+    return (vals[0], vals[1], vals[2] if len(vals) == 3 else 0.0)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run a mock autopilot until Ctrl-C."""
+    ap = argparse.ArgumentParser(
+        prog="python -m mission_planner.testing.mock_autopilot",
+        description="A mock ArduPilot boat or plane speaking the MAVLink mission protocol.",
+    )
+    ap.add_argument("--vehicle", choices=sorted(_VEHICLES), default="boat")
+    ap.add_argument("--host", default="127.0.0.1", help="address to listen on")
+    ap.add_argument("--port", type=int, default=14550, help="UDP port to listen on (0: any)")
+    ap.add_argument("--tcp-port", type=int, default=None, help="also accept TCP on this port")
+    ap.add_argument(
+        "--udp-out",
+        type=_parse_host_port,
+        default=None,
+        metavar="HOST:PORT",
+        help="also send to a GCS listening there (udpin)",
+    )
+    ap.add_argument("--max-items", type=int, default=655)
+    ap.add_argument("--request-int", action="store_true", help="ask with MISSION_REQUEST_INT")
+    ap.add_argument("--home", type=_parse_home, default=(45.0, 10.0, 200.0), metavar="LAT,LON,ALT")
+    ap.add_argument("--drop", type=float, default=0.0, help="packet loss each way, 0..1")
+    ap.add_argument("--duplicate", type=float, default=0.0)
+    ap.add_argument("--delay", type=float, default=0.0, help="seconds added to every reply")
+    ap.add_argument("--jitter", type=float, default=0.0, help="random extra seconds per reply")
+    ap.add_argument("--reorder", type=float, default=0.0)
+    ap.add_argument(
+        "--reboot-after",
+        type=int,
+        default=None,
+        metavar="N",
+        help="reboot once N items of an upload are stored",
+    )
+    ap.add_argument("--rerequest", type=float, default=1.0, help="re-request after (s)")
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args(argv)
+    faults = Faults(
+        drop_in=args.drop,
+        drop_out=args.drop,
+        duplicate=args.duplicate,
+        delay_s=args.delay,
+        jitter_s=args.jitter,
+        reorder=args.reorder,
+        reboot_after_items=args.reboot_after,
+    )
+    mock = MockAutopilot(
+        args.vehicle,
+        host=args.host,
+        udp_port=args.port,
+        tcp_port=args.tcp_port,
+        udp_out=args.udp_out,
+        max_items=args.max_items,
+        request_int=args.request_int,
+        home=args.home,
+        faults=faults,
+        timing=replace(MockTiming(), rerequest_s=args.rerequest),
+        seed=args.seed,
+    )
+    where = f"udp {args.host}:{mock.udp_port}"
+    if args.tcp_port is not None:
+        where += f", tcp {args.host}:{mock.tcp_port}"
+    print(f"mock {mock.firmware} ({args.vehicle}) on {where}; Ctrl-C stops", file=sys.stderr)
+    try:
+        mock.serve_forever()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        mock.stop()
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
