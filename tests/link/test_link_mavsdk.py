@@ -8,10 +8,14 @@ from mission_planner import cli_link
 from mission_planner.errors import VehicleRejected
 from mission_planner.link import connect
 from mission_planner.mission import MavCmd, write_mission_file
-from mission_planner.testing.mock_autopilot import MockAutopilot
-from tests.link.link_support import FAST_CLI, FAST_GCS, FAST_MOCK, boat_mission, plane_600
+from mission_planner.testing.mock_autopilot import MockAutopilot, MockTiming
+from tests.link.link_support import FAST_CLI, FAST_GCS, boat_mission, plane_600
 
 pytest.importorskip("mavsdk", reason="the mavsdk extra is not installed")
+
+# MAVSDK's own timers are fixed (about a second); a mock re-requesting every 10 ms floods it
+# and, on a loaded machine, made its upload time out. These timers are still 4x ArduPilot's.
+FAST_MOCK = MockTiming(rerequest_s=0.25, upload_timeout_s=8.0, heartbeat_s=0.1)
 
 
 def test_mavsdk_uploads_and_downloads_the_mission():
