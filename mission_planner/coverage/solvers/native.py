@@ -5,8 +5,9 @@ all valid for asymmetric costs, and each is scored exactly on the current vertic
 
 * **or-opt**: move a segment of 1-2 clusters, forward or reversed, between two clusters near
   its ends, with the best vertices for its new neighbours (for two clusters, the best pair).
-  The kernel takes longer segments too (their end vertices re-chosen, the inner ones kept or
-  swapped for twins), but on GTSPLIB they cost more search time than they gain.
+  Where reversing a run changes its cost (ATSP-like weights), segments of 3 are moved too,
+  with their end vertices re-chosen: there 2-opt helps less, and on GTSPLIB the longer
+  segments pay for their search time only in that case (measured).
 * **2-opt**: reverse a segment in place. Under asymmetry the reversed inner arcs cost
   differently, and prefix sums of the reversed arc costs give them in O(1). Two vertex choices
   are scored for the inner clusters: the same vertices, and for 2-vertex clusters the other
@@ -65,7 +66,10 @@ from mission_planner.errors import InfeasiblePlan, InvalidOption, SolverGaveUp
 __all__ = ["solve"]
 
 _K = 10  # neighbour-list length (clusters)
-_MAX_SEGMENT = 2  # longest or-opt segment (3 costs more time than it gains, measured)
+_MAX_SEGMENT = 2  # longest or-opt segment where a reversal costs what the forward run costs ...
+_MAX_SEGMENT_ASYMMETRIC = 3  # ... and where it does not (then 2-opt helps less; measured)
+_REVERSAL_ASYMMETRY = 0.01  # mean |w[u,v] - w[tw v, tw u]| / mean w above which costs count as
+# direction-dependent
 _BRUTE_FORCE_MAX = 7  # clusters up to which every order is tried (6! = 720 orders)
 _CHUNK_S = 0.05  # target seconds per kernel call between time checks
 _FULL_SCAN_MAX = 400  # clusters up to which reinsertion scans every position
@@ -150,7 +154,11 @@ def _search(
             1.0 if m <= _FULL_SCAN_MAX else 0.0,
             1.0 if bool(np.any(twin != np.arange(len(twin)))) else 0.0,
             float(np.argmin(np.diff(cstart))),  # DP anchor: a smallest cluster
-            float(_MAX_SEGMENT),
+            float(
+                _MAX_SEGMENT_ASYMMETRIC
+                if _reversal_asymmetry(w, twin) > _REVERSAL_ASYMMETRY
+                else _MAX_SEGMENT
+            ),
         ]
     )
     problem_arrays = (w, cstart, cmem, twin, nb, nbd, params)
@@ -312,6 +320,29 @@ def _twins(problem: GtspProblem, cstart: np.ndarray, cmem: np.ndarray) -> np.nda
     a, b = cmem[cstart[pairs]], cmem[cstart[pairs] + 1]
     twin[a], twin[b] = b, a
     return twin
+
+
+def _reversal_asymmetry(w: np.ndarray, twin: np.ndarray, samples: int = 20_000) -> float:
+    """How much driving arcs backwards changes their cost, relative to their cost.
+
+    Backwards means w[v, u], or w[tw v, tw u] with the twins swapped, whichever matches
+    better: 0 for symmetric matrices and for Dubins coverage weights (a reversed path between
+    reversed poses has the same length), large for ATSP-like instances. Estimated on a fixed
+    sample of arcs, so the answer is deterministic.
+    """
+    n = w.shape[0]
+    rng = np.random.default_rng(12345)
+    u = rng.integers(0, n, samples)
+    v = rng.integers(0, n, samples)
+    fwd = w[u, v]
+    scale = 0.0
+    best = np.inf
+    for back in (w[v, u], w[twin[v], twin[u]]):
+        ok = (u != v) & np.isfinite(fwd) & np.isfinite(back)
+        if ok.any():
+            scale = max(scale, float(np.mean(np.abs(fwd[ok]))))
+            best = min(best, float(np.mean(np.abs(fwd[ok] - back[ok]))))
+    return best / scale if scale > 0 and np.isfinite(best) else 0.0
 
 
 def _neighbour_lists(dist: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
