@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from mission_planner.blind.cli import add_blind_command
 from mission_planner.cli_link import add_link_commands, add_mission_options, missions_from_args
 from mission_planner.coverage.multi import CLUSTERING
 from mission_planner.coverage.solvers import SOLVERS
@@ -225,6 +226,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
     _add_plan_command(sub)
     add_link_commands(sub)
+    add_blind_command(sub)
     return parser
 
 
