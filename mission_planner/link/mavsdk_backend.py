@@ -37,6 +37,7 @@ from mission_planner.link.types import (
     UploadReport,
     VehicleInfo,
     VerificationFailed,
+    item_from_wire,
 )
 from mission_planner.link.verify import check_vehicle_type, compare_items
 from mission_planner.mission.files import vehicle_name_for_mav_type
@@ -86,20 +87,7 @@ def _to_raw(item: MissionItem) -> RawItem:
 def _from_raw(raw: Any) -> MissionItem:
     frame = NON_INT_FRAME_OF.get(int(raw.frame), int(raw.frame))
     x, y = decode_xy(frame, int(raw.x), int(raw.y))
-    return MissionItem(
-        seq=int(raw.seq),
-        frame=frame,
-        command=int(raw.command),
-        current=1 if raw.current else 0,
-        autocontinue=1 if raw.autocontinue else 0,
-        param1=float(raw.param1),
-        param2=float(raw.param2),
-        param3=float(raw.param3),
-        param4=float(raw.param4),
-        x=x,
-        y=y,
-        z=float(raw.z),
-    )
+    return item_from_wire(raw, frame, x, y)
 
 
 class _Waiter:

@@ -34,6 +34,7 @@ from mission_planner.link.types import (
     UploadReport,
     VehicleInfo,
     VerificationFailed,
+    item_from_wire,
 )
 from mission_planner.link.verify import check_vehicle_type, compare_items
 from mission_planner.mission.files import vehicle_name_for_mav_type
@@ -619,20 +620,7 @@ def _item_from_msg(msg: Any, is_int: bool) -> MissionItem:
         x, y = decode_xy(frame, int(msg.x), int(msg.y))
     else:
         x, y = float(msg.x), float(msg.y)
-    return MissionItem(
-        seq=int(msg.seq),
-        frame=frame,
-        command=int(msg.command),
-        current=1 if msg.current else 0,
-        autocontinue=1 if msg.autocontinue else 0,
-        param1=float(msg.param1),
-        param2=float(msg.param2),
-        param3=float(msg.param3),
-        param4=float(msg.param4),
-        x=x,
-        y=y,
-        z=float(msg.z),
-    )
+    return item_from_wire(msg, frame, x, y)
 
 
 def connect(

@@ -9,10 +9,10 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 from mission_planner.errors import InvalidOption, LinkError
-from mission_planner.mission.types import Mission
+from mission_planner.mission.types import Mission, MissionItem
 
 __all__ = [
     "MissionClient",
@@ -21,6 +21,7 @@ __all__ = [
     "UploadReport",
     "VehicleInfo",
     "VerificationFailed",
+    "item_from_wire",
 ]
 
 Progress = Callable[[str, int, int], None]
@@ -150,3 +151,22 @@ class MissionClient(Protocol):
     def __enter__(self) -> MissionClient: ...
 
     def __exit__(self, *exc: object) -> None: ...
+
+
+def item_from_wire(msg: Any, frame: int, x: float, y: float) -> MissionItem:
+    """A MissionItem from any mission-item-shaped message (pymavlink or MAVSDK), once the
+    backend has decoded its frame and x/y (integer 1e7 degrees or floats)."""
+    return MissionItem(
+        seq=int(msg.seq),
+        frame=frame,
+        command=int(msg.command),
+        current=1 if msg.current else 0,
+        autocontinue=1 if msg.autocontinue else 0,
+        param1=float(msg.param1),
+        param2=float(msg.param2),
+        param3=float(msg.param3),
+        param4=float(msg.param4),
+        x=x,
+        y=y,
+        z=float(msg.z),
+    )
