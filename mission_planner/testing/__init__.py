@@ -1,1 +1,1 @@
-"""testing stage."""
+"""Test helpers shipped with the package: contract checkers, the mock autopilot, GTSPLIB reader."""
