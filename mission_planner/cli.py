@@ -112,7 +112,8 @@ class StageReporter:
 
 
 def _run_plan(args: argparse.Namespace) -> int:
-    from mission_planner.output import OutputSet, path_feature_collection, plan_to_json, plot_plan
+    from mission_planner.fileio import OutputSet
+    from mission_planner.output import path_feature_collection, plan_to_json, plot_plan
     from mission_planner.planner import plan
 
     outputs = OutputSet(args.out, overwrite=args.overwrite)

@@ -13,7 +13,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import secrets
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -23,6 +22,8 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon, box, mapping
 from shapely.geometry.polygon import orient
+
+from mission_planner.fileio import write_all_atomic
 
 __all__ = ["ENVIRONMENTS", "SampleEnvironment", "environment", "to_geojson", "write_all"]
 
@@ -195,21 +196,10 @@ def _dumps(doc: dict) -> str:
 def write_all(folder: str | os.PathLike[str]) -> list[Path]:
     """Write every environment to ``folder/<name>.geojson`` atomically; returns the paths."""
     out = Path(folder)
-    out.mkdir(parents=True, exist_ok=True)
-    written = []
-    for name in ENVIRONMENTS:
-        path = out / f"{name}.geojson"
-        tmp = out / f".{name}.{secrets.token_hex(6)}.tmp"
-        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)  # honours the umask
-        try:
-            with os.fdopen(fd, "w", encoding="utf-8") as fh:
-                fh.write(_dumps(to_geojson(environment(name))))
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
-        written.append(path)
-    return written
+    return write_all_atomic(
+        (out / f"{name}.geojson", _dumps(to_geojson(environment(name))).encode("utf-8"))
+        for name in ENVIRONMENTS
+    )
 
 
 if __name__ == "__main__":  # pragma: no cover - the committed files are made this way

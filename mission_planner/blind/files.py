@@ -11,7 +11,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import secrets
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,6 +22,7 @@ from pyproj import CRS, Transformer
 from shapely.geometry import MultiPolygon, Polygon, mapping, shape
 
 from mission_planner.errors import InvalidGeometry, InvalidOption
+from mission_planner.fileio import write_all_atomic
 
 __all__ = [
     "CRS_CHOICES",
@@ -286,22 +286,4 @@ def write_files(
             f"{out} already holds {', '.join(sorted(existing)[:3])}"
             f"{' ...' if len(existing) > 3 else ''}; pass --overwrite or choose another --out"
         )
-    out.mkdir(parents=True, exist_ok=True)
-    temps: list[tuple[str, Path]] = []
-    try:
-        for name, data in files.items():
-            tmp = out / f".{name}.{secrets.token_hex(6)}.tmp"
-            # os.open with 0o666 honours the umask (mkstemp would leave the file 0600).
-            fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
-            temps.append((name, tmp))
-            with os.fdopen(fd, "wb") as fh:
-                fh.write(data)
-                fh.flush()
-                os.fsync(fh.fileno())
-        for name, tmp in temps:
-            os.replace(tmp, out / name)
-    except BaseException:
-        for _, tmp in temps:
-            tmp.unlink(missing_ok=True)
-        raise
-    return [out / n for n in files]
+    return write_all_atomic((out / name, data) for name, data in files.items())

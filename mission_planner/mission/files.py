@@ -8,16 +8,15 @@ three are complete. Readers take the same formats back (``read_mission`` picks b
 
 from __future__ import annotations
 
-import contextlib
 import json
 import math
 import os
-import tempfile
 from collections.abc import Iterable, Sequence
 from pathlib import Path as FsPath
 from typing import Any
 
 from mission_planner.errors import InvalidOption
+from mission_planner.fileio import write_all_atomic
 from mission_planner.mission.mavlink_enums import GLOBAL_FRAMES, MavAutopilot, MavCmd, MavFrame
 from mission_planner.mission.profiles import PROFILES
 from mission_planner.mission.types import Mission, MissionItem, home_item
@@ -421,24 +420,8 @@ def mission_file_text(mission: Mission, suffix: str) -> str:
 
 
 def _write_atomically(targets: Iterable[tuple[FsPath, str]]) -> None:
-    """Write every (path, text) to a temp file beside it, then rename them all into place."""
-    temps: list[tuple[str, FsPath]] = []
-    try:
-        for target, text in targets:
-            target.parent.mkdir(parents=True, exist_ok=True)
-            fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-            temps.append((tmp, target))
-            with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
-                f.write(text)
-                f.flush()
-                os.fsync(f.fileno())
-        for tmp, target in temps:
-            os.replace(tmp, target)
-        temps.clear()
-    finally:
-        for tmp, _ in temps:
-            with contextlib.suppress(FileNotFoundError):
-                os.unlink(tmp)
+    """Write every (path, text) all-or-nothing (see ``mission_planner.fileio``)."""
+    write_all_atomic((target, text.encode("utf-8")) for target, text in targets)
 
 
 def write_mission_files(
