@@ -18,7 +18,12 @@ from typing import Any, TextIO
 from mission_planner.coverage.types import Path
 from mission_planner.errors import MissionPlannerError
 from mission_planner.link import BACKENDS, connect
-from mission_planner.link.types import ProtocolTiming, UploadReport, VerificationFailed
+from mission_planner.link.types import (
+    MissionClient,
+    ProtocolTiming,
+    UploadReport,
+    VerificationFailed,
+)
 from mission_planner.mission import (
     END_ACTIONS,
     PROFILES,
@@ -319,13 +324,7 @@ def upload_command(args: argparse.Namespace) -> int:
         profile = PROFILES.get(mission.vehicle)
         limit = profile.max_items if profile is not None else PROFILES["boat"].max_items
     check_item_limit(len(mission.items), limit)
-    with connect(
-        args.connection,
-        backend=args.backend,
-        baud=args.baud,
-        timing=_timing(args),
-        target_system=args.target_system,
-    ) as client:
+    with _connect(args) as client:
         try:
             report = client.upload(
                 mission,
@@ -357,15 +356,20 @@ def _summary(report: UploadReport, where: str) -> str:
     return text
 
 
-def download_command(args: argparse.Namespace) -> int:
-    """Read the vehicle's mission and write it to ``--out``."""
-    with connect(
+def _connect(args: argparse.Namespace) -> MissionClient:
+    """The link the command's connection options describe."""
+    return connect(
         args.connection,
         backend=args.backend,
         baud=args.baud,
         timing=_timing(args),
         target_system=args.target_system,
-    ) as client:
+    )
+
+
+def download_command(args: argparse.Namespace) -> int:
+    """Read the vehicle's mission and write it to ``--out``."""
+    with _connect(args) as client:
         mission = client.download(timeout_s=args.timeout, progress=_progress(args, sys.stderr))
     target = write_mission_file(mission, args.out)
     _say(args, f"downloaded {len(mission.items)} items from {args.connection} to {target}")
@@ -374,13 +378,7 @@ def download_command(args: argparse.Namespace) -> int:
 
 def clear_command(args: argparse.Namespace) -> int:
     """Delete the vehicle's mission."""
-    with connect(
-        args.connection,
-        backend=args.backend,
-        baud=args.baud,
-        timing=_timing(args),
-        target_system=args.target_system,
-    ) as client:
+    with _connect(args) as client:
         client.clear(timeout_s=args.timeout)
     _say(args, f"cleared the mission on {args.connection}")
     return 0
