@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 import time
@@ -12,11 +13,14 @@ from typing import Any
 import numpy as np
 
 from mission_planner.blind.cli import add_blind_command
+from mission_planner.boat import DEFAULT_SHORE_MARGIN_M
 from mission_planner.cli_link import add_link_commands, add_mission_options, missions_from_args
+from mission_planner.cli_simulate import add_simulate_command
 from mission_planner.coverage.multi import CLUSTERING
 from mission_planner.coverage.solvers import SOLVERS
-from mission_planner.errors import MissionPlannerError
+from mission_planner.errors import InfeasiblePlan, MissionPlannerError
 from mission_planner.mission import MISSION_SUFFIXES, get_profile, mission_file_text
+from mission_planner.mission.check import fleet_share_coverage
 
 __all__ = ["build_parser", "main"]
 
@@ -87,6 +91,30 @@ def _add_plan_command(sub: argparse._SubParsersAction) -> None:
         default=CLUSTERING[0],
         help="how passes are shared out between vehicles (thesis 4.4; default route)",
     )
+    p.add_argument(
+        "--shore-margin",
+        type=float,
+        default=DEFAULT_SHORE_MARGIN_M,
+        metavar="M",
+        help="boats: distance the whole path keeps from the shoreline, m "
+        f"(default {DEFAULT_SHORE_MARGIN_M:g}: GPS and map error)",
+    )
+    p.add_argument(
+        "--stagger-s",
+        type=float,
+        default=0.0,
+        metavar="SECONDS",
+        help="vehicle k leaves (k - 1) x SECONDS after vehicle 1, for the separation report "
+        "(default 0: all together)",
+    )
+    p.add_argument(
+        "--coverage-target",
+        type=float,
+        default=1.0,
+        metavar="F",
+        help="least verified coverage, e.g. 0.995: pass ends are shortened and short passes "
+        "dropped down to it (default 1: exact passes, every square metre)",
+    )
     p.add_argument("--overwrite", action="store_true", help="replace existing files in --out")
     p.add_argument(
         "--json", action="store_true", help="print the summary as JSON instead of a table"
@@ -139,12 +167,19 @@ def _run_plan(args: argparse.Namespace) -> int:
         speed_m_s=speed,
         vehicles=args.vehicles,
         clustering=args.clustering,
+        coverage_target=args.coverage_target,
+        stagger_s=args.stagger_s,
         progress=progress,
+        vehicle=args.vehicle,
+        shore_margin_m=args.shore_margin,
     )
+    _refuse_unsafe_boat(result)
+    missions = _missions(result, args)
+    result = _with_mission_coverage(result, missions, args)  # refuses before any write
     outputs.add("path.geojson", json.dumps(path_feature_collection(result.paths, result.area)))
     outputs.add("plan.json", plan_to_json(result))
     outputs.add("plan.png", plot_plan(result))
-    for stem, mission in _missions(result, args):
+    for _, stem, mission in missions:
         for suffix in MISSION_SUFFIXES:
             outputs.add(stem + suffix, mission_file_text(mission, suffix))
     written = outputs.commit()
@@ -156,8 +191,9 @@ def _run_plan(args: argparse.Namespace) -> int:
     return 0
 
 
-def _missions(result: Any, args: argparse.Namespace) -> list[tuple[str, Any]]:
-    """(file stem, Mission) for every vehicle and sortie: mission[_k] or vehicle-N[_k]."""
+def _missions(result: Any, args: argparse.Namespace) -> list[tuple[int, str, Any]]:
+    """(vehicle from 0, file stem, Mission) for every vehicle and sortie: mission[_k] or
+    vehicle-N[_k]."""
     start = result.tours[0].start
     lon, lat = result.area.to_lonlat(np.array([start.x_m]), np.array([start.y_m]))
     launch = (float(lon[0]), float(lat[0]))
@@ -166,8 +202,33 @@ def _missions(result: Any, args: argparse.Namespace) -> list[tuple[str, Any]]:
         base = "mission" if len(result.paths) == 1 else f"vehicle-{v}"
         missions = missions_from_args(path, result.area.to_lonlat, launch, args)
         for k, mission in enumerate(missions, start=1):
-            out.append((base if len(missions) == 1 else f"{base}_{k}", mission))
+            out.append((v - 1, base if len(missions) == 1 else f"{base}_{k}", mission))
     return out
+
+
+def _with_mission_coverage(
+    result: Any, missions: list[tuple[int, str, Any]], args: argparse.Namespace
+) -> Any:
+    """The plan with every vehicle's mission checked against its share of the passes.
+
+    The check reads the mission items back to metres (``mission.check``) and raises when a
+    vehicle's items miss its share; the fractions go into the summary.
+    """
+    shares = [[result.passes[s.pass_index] for s in tour.steps] for tour in result.tours]
+    mine = [[m for k, _, m in missions if k == v] for v in range(len(result.tours))]
+    area = result.area
+    slack = getattr(args, "arc_tolerance", 0.0)  # chords of a curved pass stray this far
+    found = fleet_share_coverage(
+        shares, mine, area.polygon, result.swath_width_m, area.from_lonlat_xy, slack
+    )
+    summary = dict(result.summary)
+    summary["mission_share_coverage"] = min(c.fraction for c in found)
+    if "per_vehicle" in summary:
+        summary["per_vehicle"] = [
+            entry | {"mission_share_coverage": c.fraction}
+            for entry, c in zip(summary["per_vehicle"], found, strict=True)
+        ]
+    return dataclasses.replace(result, summary=summary)
 
 
 def format_summary(s: dict) -> str:
@@ -195,7 +256,8 @@ def format_summary(s: dict) -> str:
                 f"  vehicle {v['vehicle']}",
                 f"{v['passes']} passes, coverage {v['coverage_length_m'] / 1000:.3f} km, "
                 f"transit {v['transit_length_m'] / 1000:.3f} km, "
-                f"total {v['total_length_m'] / 1000:.3f} km, {v['estimated_time_s'] / 3600:.2f} h",
+                f"total {v['total_length_m'] / 1000:.3f} km, {v['estimated_time_s'] / 3600:.2f} h"
+                + _share_text(v.get("mission_share_coverage")),
             )
         )
     if s["vehicles"] > 1:
@@ -208,15 +270,102 @@ def format_summary(s: dict) -> str:
                 (
                     "min separation",
                     f"{sep:.1f} m, vehicles {a} and {b} at t = {s['min_separation_at_s']:.0f} s "
-                    f"(all leaving together){warn}",
+                    f"({_departure_text(s.get('stagger_s', 0.0))}){warn}",
                 )
             )
+    if s.get("stagger_s"):
+        rows.append(("fleet finish", f"{s['fleet_finish_s'] / 3600:.2f} h after vehicle 1 leaves"))
     rows += [
         ("estimated time", f"{s['estimated_time_s'] / 3600:.2f} h at {s['speed_m_s']:g} m/s"),
-        ("verified coverage", f"{100 * s['coverage_fraction']:.3f} %"),
+        ("verified coverage", f"{100 * s['coverage_fraction']:.3f} %" + _target_text(s)),
     ]
+    rows += _boat_rows(s)
+    if s["vehicles"] == 1 and s.get("mission_share_coverage") is not None:
+        rows.append(("mission coverage", _share_text(s["mission_share_coverage"]).strip(", ")))
     width = max(len(k) for k, _ in rows)
     return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)
+
+
+def _refuse_unsafe_boat(result: Any) -> None:
+    """A boat mission that leaves safe water is not written: the check must read 100 %."""
+    s = result.summary
+    if s.get("vehicle") != "boat" or s["inside_safe_water_fraction"] >= 1.0:
+        return
+    x, y = s["first_outside_safe_water_xy"]
+    lon, lat = result.area.to_lonlat(np.array([x]), np.array([y]))
+    raise InfeasiblePlan(
+        f"the boat path leaves safe water ({100 * s['inside_safe_water_fraction']:.3f} % inside "
+        f"the {s['shore_margin_m']:g} m margin; first at {lon[0]:.6f},{lat[0]:.6f}); "
+        "no mission written: try a smaller --turn-radius or --shore-margin"
+    )
+
+
+def _boat_rows(s: dict) -> list[tuple[str, str]]:
+    """A boat plan's safety checks and the water it leaves out, piece by piece."""
+    if s.get("vehicle") != "boat":
+        return []
+    inside = s["inside_safe_water_fraction"]
+    alarm = "" if inside >= 1.0 else "  WARNING: the path leaves safe water"
+    rows = [
+        (
+            "inside safe water",
+            f"{100 * inside:.3f} % of the path ({s['shore_margin_m']:g} m margin){alarm}",
+        ),
+        ("closest to shore", f"{s['min_shore_distance_m']:.1f} m"),
+        (
+            "reachable coverage",
+            f"{100 * s['reachable_coverage_fraction']:.3f} % of the water a boat can reach",
+        ),
+        (
+            "unreachable water",
+            f"{s['unreachable_area_m2'] / 1e6:.4f} km² in {len(s['unreachable'])} pieces",
+        ),
+        (
+            "shoreline",
+            f"{s['shoreline_passes']} shoreline passes in {s['shoreline_rings']} ring(s); "
+            f"{s['transits_routed']} transits routed around land",
+        ),
+    ]
+    for u in s["unreachable"][:_UNREACHABLE_LISTED]:
+        rows.append(
+            (
+                "  unreachable",
+                f"{u['area_m2'] / 1e6:.4f} km² at {u['lon']:.5f},{u['lat']:.5f}: {u['reason']}",
+            )
+        )
+    if len(s["unreachable"]) > _UNREACHABLE_LISTED:
+        rows.append(
+            (
+                "  unreachable",
+                f"... {len(s['unreachable']) - _UNREACHABLE_LISTED} more in plan.json",
+            )
+        )
+    return rows
+
+
+#: Unreachable pieces listed one per line; the rest are in plan.json.
+_UNREACHABLE_LISTED = 10
+
+
+def _share_text(fraction: float | None) -> str:
+    if fraction is None:
+        return ""
+    return f", mission covers {100 * fraction:.3f} % of its passes' area"
+
+
+def _departure_text(stagger_s: float) -> str:
+    if not stagger_s:
+        return "all leaving together"
+    return f"vehicle k leaving (k - 1) x {stagger_s:g} s after vehicle 1"
+
+
+def _target_text(s: dict) -> str:
+    target = s.get("coverage_target", 1.0)
+    if target >= 1.0:
+        return ""
+    before = s.get("passes_untrimmed")
+    dropped = f", {before - s['passes']} short passes dropped" if before is not None else ""
+    return f" (target {100 * target:g} %: pass ends shortened{dropped})"
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -228,6 +377,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_plan_command(sub)
     add_link_commands(sub)
     add_blind_command(sub)
+    add_simulate_command(sub)
     return parser
 
 

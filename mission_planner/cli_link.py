@@ -93,6 +93,12 @@ def add_mission_options(parser: argparse.ArgumentParser) -> None:
         help="trigger the camera every M metres on passes (DO_SET_CAM_TRIGG_DIST)",
     )
     add(
+        "--pass-markers",
+        action="store_true",
+        help="a JUMP_TAG at each pass start and end (2 items a pass; ArduPilot 4.4+), so "
+        "`simulate` and sitl_scripts can tell passes from turns (--camera-trigger marks them too)",
+    )
+    add(
         "--split",
         action="store_true",
         help="split a mission over the item limit into sorties from the launch point",
@@ -168,6 +174,7 @@ def missions_from_args(
         "camera_trigger_m": args.camera_trigger,
         "max_items": args.max_items,
         "land_heading_deg": args.land_heading,
+        "pass_markers": getattr(args, "pass_markers", False),
     }
     if args.split or args.max_length is not None:
         return split_mission(

@@ -19,16 +19,30 @@ import shapely
 from shapely.geometry import MultiPolygon, Point
 from shapely.ops import nearest_points
 
+from mission_planner.boat import (
+    DEFAULT_SHORE_MARGIN_M,
+    BoatLayout,
+    WaterTransits,
+    boat_checks,
+    layout_boat,
+)
+from mission_planner.boat.water import inside_point
 from mission_planner.coverage.decomposition import cells_as_polygons, decompose
 from mission_planner.coverage.dubins import dubins_lengths
-from mission_planner.coverage.multi import MultiPlan, min_separation, plan_vehicles
+from mission_planner.coverage.multi import (
+    MultiPlan,
+    min_separation,
+    plan_vehicles,
+    stagger_delays,
+)
 from mission_planner.coverage.partition import DENSE_MAX_PASSES
 from mission_planner.coverage.passes import make_passes
 from mission_planner.coverage.reductions import parse_graph
 from mission_planner.coverage.solve_tour import solve_tour
 from mission_planner.coverage.tour import tour_to_path
+from mission_planner.coverage.trim import check_coverage_target, trim_passes
 from mission_planner.coverage.types import Cell, Pass, Path, Tour
-from mission_planner.errors import InvalidOption
+from mission_planner.errors import InfeasiblePlan, InvalidOption
 from mission_planner.geo import Area, load_area
 from mission_planner.verify import coverage_fraction
 
@@ -95,6 +109,10 @@ def plan(
     clustering: str = "route",
     dense_max_passes: int = DENSE_MAX_PASSES,
     progress: StageProgress | None = None,
+    vehicle: str = "plane",
+    shore_margin_m: float = DEFAULT_SHORE_MARGIN_M,
+    coverage_target: float = 1.0,
+    stagger_s: float = 0.0,
 ) -> Plan:
     """Plan the shortest Dubins coverage tour of a lake (all lengths in metres).
 
@@ -104,6 +122,13 @@ def plan(
     ``dense_max_passes`` passes are solved in spatial parts (linear memory). With ``vehicles`` > 1
     the passes are shared out by ``clustering`` ("route" or "area", thesis 4.4), every vehicle
     leaving from and returning to the start.
+
+    ``vehicle`` "plane" is the thesis model (transits may cross land); "boat" keeps the whole
+    path ``shore_margin_m`` inside the shoreline (see :mod:`mission_planner.boat`).
+
+    ``coverage_target`` < 1 shortens and drops passes while the verified coverage stays at or
+    above it (:mod:`mission_planner.coverage.trim`); 1 keeps every pass exact. ``stagger_s``
+    delays vehicle k's start by (k - 1) x that many seconds in the separation report.
     """
     timings: dict[str, float] = {}
     clock = time.perf_counter()
@@ -117,6 +142,8 @@ def plan(
             progress(stage, 1.0)
 
     _check_parameters(swath_width, turn_radius, time_limit_s, speed_m_s, vehicles)
+    coverage_target = check_coverage_target(coverage_target)
+    stagger_delays(vehicles, stagger_s)  # a bad --stagger-s fails before any work
     parse_graph(graph)  # a typo in --graph fails before any work
     area = area_geojson if isinstance(area_geojson, Area) else load_area(area_geojson)
     _check_fits(area, swath_width)
@@ -128,14 +155,37 @@ def plan(
             raise InvalidOption(f"--angle must be a number of degrees or 'auto', got {angle_deg}")
         sweep = math.radians(angle_deg)
     lap("angle")
-    outline = choose_outline(area, swath_width, turn_radius, math.degrees(sweep))
-    lap("simplify")
-    mono = decompose(outline, sweep)
-    cells = cells_as_polygons(mono, sweep)
-    lap("decompose")
-    passes = make_passes(mono, swath_width, sweep)
-    lap("passes")
-    start_xy = start_point(area, passes, start_lonlat)
+    layout = None
+    transits = None
+    if vehicle == "boat":
+        launch = None if start_lonlat is None else start_point(area, [], start_lonlat)
+        layout = layout_boat(area.polygon, swath_width, turn_radius, sweep, shore_margin_m, launch)
+        mono, passes = layout.cells, layout.passes
+        if not passes:
+            raise InfeasiblePlan("no pass fits in the water left inside the shore margin")
+        cells = cells_as_polygons(mono, sweep)
+        water = layout.water
+        outline = water.working
+        launch_xy = launch if launch is not None else start_point(area, passes, None)
+        start_xy = inside_point(water.routing, Point(launch_xy))
+        transits = WaterTransits(water, turn_radius)
+        lap("water")
+    else:
+        if vehicle != "plane":
+            raise InvalidOption(f"vehicle must be 'plane' or 'boat', got {vehicle!r}")
+        outline = choose_outline(area, swath_width, turn_radius, math.degrees(sweep))
+        lap("simplify")
+        mono = decompose(outline, sweep)
+        cells = cells_as_polygons(mono, sweep)
+        lap("decompose")
+        passes = make_passes(mono, swath_width, sweep)
+        lap("passes")
+        start_xy = start_point(area, passes, start_lonlat)
+    untrimmed = passes
+    if coverage_target < 1.0:
+        passes = trim_passes(passes, area.polygon, swath_width, turn_radius, coverage_target)
+        lap("trim")
+    drive = None if transits is None else transits.path
     solver_progress = None if progress is None else _solver_progress(progress)
     fleet = None
     if vehicles == 1:
@@ -149,6 +199,7 @@ def plan(
             seed=seed,
             progress=solver_progress,
             dense_max_passes=dense_max_passes,
+            transits=transits,
         )
         tours = (solved.tour,)
         solve_figures = {
@@ -158,8 +209,10 @@ def plan(
             "lower_bound_m": solved.tour.lower_bound_m,
             "solve_time_s": solved.solve_time_s,
         }
+        if solved.lazy is not None:
+            solve_figures["solve_rounds"] = solved.lazy.rounds
         lap("solve")
-        paths = (tour_to_path(solved.tour, passes, turn_radius),)
+        paths = (tour_to_path(solved.tour, passes, turn_radius, drive),)
     else:
         if graph != "complete":
             raise InvalidOption("--graph reductions apply to one vehicle; use --vehicles 1")
@@ -172,9 +225,12 @@ def plan(
             solver=solver,
             time_limit_s=time_limit_s,
             seed=seed,
+            dense_max_passes=dense_max_passes,
         )
         tours = tuple(v.tour for v in fleet.vehicles)
         paths = tuple(v.path for v in fleet.vehicles)
+        if drive is not None:  # each boat's transits made safe after the split (not re-solved)
+            paths = tuple(tour_to_path(t, passes, turn_radius, drive) for t in tours)
         solve_figures = {
             "solver": solver,
             "solve_mode": f"{clustering} clustering",
@@ -185,7 +241,8 @@ def plan(
         lap("solve")
     lap("path")
     union = Path(tuple(seg for p in paths for seg in p.segments))
-    covered, _ = coverage_fraction(area.polygon, union, swath_width)
+    covered, missed = coverage_fraction(area.polygon, union, swath_width)
+    _check_target(covered, coverage_target)
     lap("verify")
     longest = max(p.length_m for p in paths)
     summary = {
@@ -199,6 +256,8 @@ def plan(
         "estimated_time_s": longest / speed_m_s,
         "speed_m_s": speed_m_s,
         "coverage_fraction": covered,
+        "coverage_target": coverage_target,
+        **_trim_figures(untrimmed, passes, coverage_target),
         "graph": graph,
         **solve_figures,
         "vehicles": len(paths),
@@ -207,7 +266,12 @@ def plan(
         "planning_vertices": int(shapely.get_num_coordinates(outline)),
     }
     if fleet is not None:
-        summary |= _fleet_figures(fleet, paths, speed_m_s)
+        summary |= _fleet_figures(fleet, paths, speed_m_s, stagger_s)
+    summary["vehicle"] = vehicle
+    if layout is not None and transits is not None:
+        summary |= _boat_figures(area, layout, transits, paths, missed)
+        summary["launch_moved_m"] = math.dist(launch_xy, start_xy)
+        lap("boat checks")
     return Plan(
         area=area,
         swath_width_m=swath_width,
@@ -228,26 +292,84 @@ SEPARATION_WARNING_M = 20.0
 LAUNCH_ZONE_M = 100.0
 
 
-def _fleet_figures(fleet: MultiPlan, paths: tuple[Path, ...], speed_m_s: float) -> dict[str, Any]:
-    """Per-vehicle figures and the closest approach if all boats leave together."""
-    sep = min_separation(list(paths), speed_m_s, 1.0, ignore_within_m=LAUNCH_ZONE_M)
+def _trim_figures(
+    untrimmed: list[Pass], passes: list[Pass], coverage_target: float
+) -> dict[str, Any]:
+    """What trimming to the coverage target changed (nothing to say at target 1)."""
+    if coverage_target >= 1.0:
+        return {}
     return {
+        "passes_untrimmed": len(untrimmed),
+        "untrimmed_coverage_length_m": float(sum(p.length_m for p in untrimmed)),
+    }
+
+
+def _check_target(covered: float, coverage_target: float) -> None:
+    """Never hand out a plan whose verified coverage is below the target it was asked for."""
+    if coverage_target < 1.0 and covered < coverage_target:
+        raise InfeasiblePlan(
+            f"the plan covers {100 * covered:.3f} % of the lake (verified), below "
+            f"--coverage-target {100 * coverage_target:g} %: even the untrimmed passes miss "
+            "more than that allows (a shore margin leaves water out); lower the target, or "
+            "use 1 to plan without one"
+        )
+
+
+def _fleet_figures(
+    fleet: MultiPlan, paths: tuple[Path, ...], speed_m_s: float, stagger_s: float = 0.0
+) -> dict[str, Any]:
+    """Per-vehicle figures and the closest approach, vehicle k leaving (k - 1) x stagger late."""
+    delays = stagger_delays(len(paths), stagger_s)
+    sep = min_separation(
+        list(paths), speed_m_s, 1.0, ignore_within_m=LAUNCH_ZONE_M, start_delays_s=delays
+    )
+    finish = max(d + p.length_m / speed_m_s for d, p in zip(delays, paths, strict=True))
+    return {
+        "stagger_s": stagger_s,
+        "fleet_finish_s": finish,
         "clustering": fleet.method,
-        "per_vehicle": [
+        "per_vehicle": [  # the paths driven (a boat's transits re-routed after the split)
             {
                 "vehicle": i + 1,
                 "passes": len(v.tour.steps),
-                "coverage_length_m": v.path.coverage_length_m,
-                "transit_length_m": v.path.transit_length_m,
-                "total_length_m": v.path.length_m,
-                "estimated_time_s": v.path.length_m / speed_m_s,
+                "coverage_length_m": p.coverage_length_m,
+                "transit_length_m": p.transit_length_m,
+                "total_length_m": p.length_m,
+                "estimated_time_s": p.length_m / speed_m_s,
             }
-            for i, v in enumerate(fleet.vehicles)
+            for i, (v, p) in enumerate(zip(fleet.vehicles, paths, strict=True))
         ],
         "min_separation_m": sep.min_distance_m if math.isfinite(sep.min_distance_m) else None,
         "min_separation_at_s": sep.time_s,
         "min_separation_vehicles": [i + 1 for i in sep.vehicles] if sep.vehicles else None,
         "separation_warning": bool(sep.min_distance_m < SEPARATION_WARNING_M),
+    }
+
+
+def _boat_figures(
+    area: Area,
+    layout: BoatLayout,
+    transits: WaterTransits,
+    paths: tuple[Path, ...],
+    missed: Any,
+) -> dict[str, Any]:
+    """The boat's independent checks, its pass counts and the water it cannot reach."""
+    water = layout.water
+    unreachable = []
+    for u in water.unreachable:
+        lon, lat = area.to_lonlat(np.array([u.centroid_xy[0]]), np.array([u.centroid_xy[1]]))
+        unreachable.append(
+            {"area_m2": u.area_m2, "lon": float(lon[0]), "lat": float(lat[0]), "reason": u.reason}
+        )
+    return {
+        "shore_margin_m": water.shore_margin_m,
+        "straight_passes": layout.straight_passes,
+        "shoreline_passes": len(layout.passes) - layout.straight_passes,
+        "shoreline_rings": layout.rings,
+        "transits_routed": transits.routed,
+        "transits_failed": transits.failed,
+        "unreachable": unreachable,
+        **boat_checks(water, paths, missed).as_summary(),
     }
 
 

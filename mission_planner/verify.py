@@ -2,41 +2,97 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
+import numpy as np
 import shapely
-from shapely.geometry import MultiLineString, MultiPolygon, Polygon
+from shapely.geometry import LineString, MultiLineString, MultiPolygon, Polygon
 from shapely.geometry.base import BaseGeometry
 
-from mission_planner.coverage.types import COVERAGE, Arc, Kind, Path, sample_segment
+from mission_planner.coverage.types import (
+    COVERAGE,
+    Arc,
+    Kind,
+    Pass,
+    Path,
+    Segment,
+    sample_segment,
+)
 
-__all__ = ["coverage_fraction", "covered_region", "path_lines"]
+__all__ = [
+    "COVER_QUAD_SEGS",
+    "coverage_fraction",
+    "covered_region",
+    "lines_coverage",
+    "lines_covered",
+    "pass_lines",
+    "path_lines",
+]
+
+#: Segments per quarter circle of the half-swath buffer: one polygonal approximation for every
+#: coverage check (plan, trim, missions), so their figures agree.
+COVER_QUAD_SEGS = 16
 
 
 def path_lines(
     path: Path, kind: Kind | None = COVERAGE, arc_step_m: float = 0.5
 ) -> MultiLineString:
-    """The path's segments of ``kind`` (all if None) as polylines; arcs sampled every arc_step_m."""
+    """The path's runs of ``kind`` (all if None) as polylines; arcs sampled every arc_step_m.
+
+    One polyline per run of consecutive segments, not per segment: a shoreline pass is
+    hundreds of arcs, and buffering (then merging) each one alone costs minutes on a big lake.
+    """
     lines = []
-    for seg in path.segments:
-        if kind is not None and seg.kind != kind:
+    for run_kind, segs in path.runs() if kind is not None else [(None, path.segments)]:
+        if kind is not None and run_kind != kind:
             continue
-        pts = (
-            sample_segment(seg, arc_step_m)
-            if isinstance(seg, Arc)
-            else seg.pose_at([0.0, seg.length_m])
-        )
-        lines.append(pts[:, :2])
+        pts = [_segment_points(segs[0], arc_step_m)]
+        pts += [_segment_points(seg, arc_step_m)[1:] for seg in segs[1:]]
+        lines.append(np.concatenate(pts)[:, :2])
     return MultiLineString(lines)
 
 
+def _segment_points(seg: Segment, arc_step_m: float) -> np.ndarray:
+    if isinstance(seg, Arc):
+        return sample_segment(seg, arc_step_m)
+    return seg.pose_at([0.0, seg.length_m])
+
+
+def pass_lines(passes: Sequence[Pass]) -> list[LineString]:
+    """The ground each pass drives, one polyline per pass (curved ones sampled as above).
+
+    Passes are separate lines until a tour joins them: one path of all of them would be one
+    run, drawn through every gap.
+    """
+    out = []
+    for p in passes:
+        if getattr(p, "route", None) is None:
+            out.append(LineString([p.a, p.b]))
+        else:
+            out.append(LineString(path_lines(Path(p.segments(False)), kind=None).geoms[0]))
+    return out
+
+
+def lines_covered(lines: BaseGeometry, swath_width_m: float) -> BaseGeometry:
+    """Points within half a swath of ``lines`` (a polygonal under-estimate of the disc)."""
+    return shapely.buffer(lines, swath_width_m / 2.0, quad_segs=COVER_QUAD_SEGS)
+
+
 def covered_region(path: Path, swath_width_m: float) -> BaseGeometry:
-    """Points within half a swath of the coverage parts (a polygonal under-estimate of the disc)."""
-    return shapely.buffer(path_lines(path, COVERAGE), swath_width_m / 2.0, quad_segs=16)
+    """Points within half a swath of the coverage parts of ``path``."""
+    return lines_covered(path_lines(path, COVERAGE), swath_width_m)
 
 
 def coverage_fraction(
     lake: MultiPolygon | Polygon, path: Path, swath_width_m: float
 ) -> tuple[float, BaseGeometry]:
     """area(lake ∩ covered) / area(lake), and the uncovered part of the lake."""
-    covered = covered_region(path, swath_width_m)
-    missed = shapely.difference(lake, covered)
+    return lines_coverage(lake, path_lines(path, COVERAGE), swath_width_m)
+
+
+def lines_coverage(
+    lake: MultiPolygon | Polygon, lines: BaseGeometry, swath_width_m: float
+) -> tuple[float, BaseGeometry]:
+    """:func:`coverage_fraction` of lines that are not one path (e.g. passes before a tour)."""
+    missed = shapely.difference(lake, lines_covered(lines, swath_width_m))
     return 1.0 - float(missed.area) / float(lake.area), missed

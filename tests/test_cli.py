@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import subprocess
 import sys
@@ -9,10 +10,22 @@ import sys
 import pytest
 
 from mission_planner.cli import main
+from mission_planner.mission import MISSION_SUFFIXES
 from tests.conftest import GEODATA
 
 SAMPLE = str(GEODATA / "sample_lake.geojson")
-FAST = ["--swath-width", "60", "--turn-radius", "25", "--time-limit", "1", "--quiet"]
+# The thesis model (a plane): boat plans have their own tests in tests/boat.
+FAST = [
+    "--vehicle",
+    "plane",
+    "--swath-width",
+    "60",
+    "--turn-radius",
+    "25",
+    "--time-limit",
+    "1",
+    "--quiet",
+]
 
 
 def test_plan_writes_every_output(tmp_path, capsys):
@@ -28,6 +41,7 @@ def test_plan_writes_every_output(tmp_path, capsys):
         "total length",
         "estimated time",
         "verified coverage",
+        "mission coverage",
     ):
         assert label in table
     assert sorted(p.name for p in out.iterdir()) == [
@@ -49,6 +63,8 @@ def test_plan_writes_every_output(tmp_path, capsys):
         "solve_time_s",
     ):
         assert key in doc["summary"]
+    assert doc["summary"]["mission_share_coverage"] >= 0.999
+    assert doc["summary"]["coverage_target"] == 1.0
     assert doc["crs"] == "EPSG:32617"
     fc = json.loads((out / "path.geojson").read_text())
     kinds = {f["properties"]["kind"] for f in fc["features"]}
@@ -148,6 +164,8 @@ def test_console_script_runs(tmp_path):
             "mission_planner.cli",
             "plan",
             str(GEODATA / "thesis_wrap.geojson"),
+            "--vehicle",
+            "plane",
             "--swath-width",
             "10",
             "--turn-radius",
@@ -182,3 +200,53 @@ def test_several_vehicles(tmp_path, capsys):
     assert passes == list(range(s["passes"]))
     fc = json.loads((out / "path.geojson").read_text())
     assert {f["properties"]["vehicle"] for f in fc["features"]} == {1, 2, 3}
+    # every vehicle's mission file set, each checked against its own share
+    for v in (1, 2, 3):
+        assert all((out / f"vehicle-{v}{suffix}").is_file() for suffix in MISSION_SUFFIXES)
+    assert all(v["mission_share_coverage"] >= 0.999 for v in s["per_vehicle"])
+    assert table.count("mission covers") == 3
+    assert s["stagger_s"] == 0.0 and "all leaving together" in table
+
+
+def test_staggered_start_is_reported(tmp_path, capsys):
+    out = tmp_path / "fleet"
+    args = ["plan", SAMPLE, *FAST, "--out", str(out), "--vehicles", "2", "--stagger-s", "600"]
+    args += ["--vehicle", "plane"]
+    assert main([*args, "--json"]) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert s["stagger_s"] == 600.0
+    longest_late = max(v["estimated_time_s"] + 600.0 * i for i, v in enumerate(s["per_vehicle"]))
+    assert s["fleet_finish_s"] == pytest.approx(longest_late)
+    assert main([*args, "--overwrite"]) == 0
+    table = capsys.readouterr().out
+    assert "vehicle k leaving (k - 1) x 600 s after vehicle 1" in table
+    assert "fleet finish" in table
+    assert main([*args, "--overwrite", "--stagger-s", "-5"]) == 2
+    assert "--stagger-s" in capsys.readouterr().err
+
+
+def test_a_vehicle_mission_missing_its_share_writes_nothing(tmp_path, capsys, monkeypatch):
+    import mission_planner.cli as cli
+
+    real = cli.missions_from_args
+    calls = []
+
+    def lose_the_middle(path, *args, **kwargs):
+        missions = real(path, *args, **kwargs)
+        calls.append(1)
+        if len(calls) < 2:
+            return missions
+        m = missions[0]  # vehicle 2: half its waypoints gone, as a builder bug would do
+        n = len(m.items)
+        kept = [it for i, it in enumerate(m.items) if not (n // 4 <= i < 3 * n // 4)]
+        items = tuple(it.with_seq(k) for k, it in enumerate(kept))
+        return [dataclasses.replace(m, items=items)]
+
+    monkeypatch.setattr(cli, "missions_from_args", lose_the_middle)
+    out = tmp_path / "fleet"
+    args = ["plan", SAMPLE, *FAST, "--out", str(out), "--vehicles", "2", "--vehicle", "plane"]
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert "vehicle 2" in err and "mission items cover only" in err
+    assert len(err.strip().splitlines()) == 1
+    assert not out.exists()

@@ -17,8 +17,13 @@ from tests.link.link_support import FAST_CLI, FAST_MOCK
 @pytest.mark.parametrize("vehicle", ["boat", "plane"])
 def test_plan_upload_download_round_trip(tmp_path, capsys, vehicle):
     out = tmp_path / "out"
-    args = ["plan", str(GEODATA / "thesis_two_holes.geojson"), "--swath-width", "10"]
-    args += ["--turn-radius", "15", "--time-limit", "1", "--quiet", "--out", str(out)]
+    if vehicle == "boat":  # a boat needs water to turn in: the thesis fields are too tight
+        args = ["plan", str(GEODATA / "sample_lake.geojson"), "--swath-width", "150"]
+        args += ["--turn-radius", "20"]
+    else:
+        args = ["plan", str(GEODATA / "thesis_two_holes.geojson"), "--swath-width", "10"]
+        args += ["--turn-radius", "15"]
+    args += ["--time-limit", "1", "--quiet", "--out", str(out)]
     assert main([*args, "--vehicle", vehicle]) == 0
     capsys.readouterr()
     planned = read_mission(out / "mission.plan")

@@ -19,6 +19,7 @@ from mission_planner.coverage.types import Pass, Pose, TourStep
 
 __all__ = [
     "arrival_pose",
+    "arrival_poses",
     "build_problem",
     "departure_pose",
     "departure_poses",
@@ -29,6 +30,8 @@ __all__ = [
 
 def entry_exit_arrays(passes: list[Pass]) -> tuple[np.ndarray, np.ndarray]:
     """Entry and exit poses of vertices 1..2n as (2n, 3) arrays (up then down for each pass)."""
+    if any(p.route is not None for p in passes):
+        return _pose_arrays(passes)
     a = np.array([p.a for p in passes], dtype=float).reshape(-1, 2)
     b = np.array([p.b for p in passes], dtype=float).reshape(-1, 2)
     h = np.arctan2(b[:, 1] - a[:, 1], b[:, 0] - a[:, 0])
@@ -40,6 +43,13 @@ def entry_exit_arrays(passes: list[Pass]) -> tuple[np.ndarray, np.ndarray]:
     entries[1::2] = np.column_stack([b, h + math.pi])
     exits[1::2] = np.column_stack([a, h + math.pi])
     return entries, exits
+
+
+def _pose_arrays(passes: list[Pass]) -> tuple[np.ndarray, np.ndarray]:
+    """The same arrays pose by pose: curved passes end at a heading of their own."""
+    entries = np.array([p.entry(rev).as_array() for p in passes for rev in (False, True)])
+    exits = np.array([p.exit(rev).as_array() for p in passes for rev in (False, True)])
+    return entries.reshape(-1, 3), exits.reshape(-1, 3)
 
 
 def departure_pose(start_xy: tuple[float, float], target: Pose) -> Pose:
@@ -73,10 +83,7 @@ def build_problem(
     weights[0, 1:] = dubins_lengths(departure_poses(start, entries), entries, turn_radius_m)
     if end_xy is None:
         end_xy = (start.x_m, start.y_m) if isinstance(start, Pose) else start
-    ex, ey = end_xy
-    from_exit = np.arctan2(ey - exits[:, 1], ex - exits[:, 0])
-    arrivals = np.column_stack([np.full(len(exits), ex), np.full(len(exits), ey), from_exit])
-    weights[1:, 0] = dubins_lengths(exits, arrivals, turn_radius_m)
+    weights[1:, 0] = dubins_lengths(exits, arrival_poses(exits, end_xy), turn_radius_m)
     weights[0, 0] = 0.0
     np.fill_diagonal(weights, np.inf)  # never used: a vertex is visited once
     clusters = (np.array([0]),) + tuple(
@@ -92,6 +99,13 @@ def departure_poses(start: tuple[float, float] | Pose, entries: np.ndarray) -> n
     sx, sy = start
     to_entry = np.arctan2(entries[:, 1] - sy, entries[:, 0] - sx)
     return np.column_stack([np.full(len(entries), sx), np.full(len(entries), sy), to_entry])
+
+
+def arrival_poses(exits: np.ndarray, end_xy: tuple[float, float]) -> np.ndarray:
+    """The end point, reached from every exit facing away from it (as ``arrival_pose``)."""
+    ex, ey = end_xy
+    from_exit = np.arctan2(ey - exits[:, 1], ex - exits[:, 0])
+    return np.column_stack([np.full(len(exits), ex), np.full(len(exits), ey), from_exit])
 
 
 def steps_from_tour(tour: np.ndarray) -> tuple[TourStep, ...]:

@@ -29,14 +29,23 @@ from mission_planner.coverage.graph import (
     entry_exit_arrays,
     steps_from_tour,
 )
+from mission_planner.coverage.lazy import TransitModel, solve_lazily
 from mission_planner.coverage.reductions import reduce
 from mission_planner.coverage.solvers import GtspProblem, ProgressCallback, solve
 from mission_planner.coverage.types import Pass, Pose, TourStep
 
-__all__ = ["DENSE_MAX_PASSES", "solve_in_parts", "split_passes", "transit_lower_bound"]
+__all__ = [
+    "DENSE_MAX_PASSES",
+    "PART_MAX_PASSES",
+    "solve_in_parts",
+    "split_passes",
+    "transit_lower_bound",
+]
 
 #: Up to this many passes the whole lake is one dense GTSP (about 0.6 GB of weights at 4,000).
 DENSE_MAX_PASSES = 4000
+#: Largest part of a lake solved in parts (each one a dense GTSP of its own).
+PART_MAX_PASSES = 2000
 
 
 def _midpoints(passes: list[Pass]) -> np.ndarray:
@@ -82,8 +91,9 @@ def solve_in_parts(
     time_limit_s: float,
     seed: int = 0,
     graph: str = "complete",
-    max_part: int = 2000,
+    max_part: int = PART_MAX_PASSES,
     progress: ProgressCallback | None = None,
+    transits: TransitModel | None = None,
 ) -> tuple[tuple[TourStep, ...], float]:
     """Tour steps over all passes, solved part by part, and the solve time in seconds.
 
@@ -105,8 +115,21 @@ def solve_in_parts(
         problem = build_problem(sub, here, turn_radius_m, end_xy=end)
         if graph != "complete":
             problem = reduce(problem, graph)
-        share = time_limit_s * len(part) / len(passes)
-        solution = solve(problem, solver, time_limit_s=max(share, 0.5), seed=seed)
+        share = max(time_limit_s * len(part) / len(passes), 0.5)
+        if transits is None:
+            solution = solve(problem, solver, time_limit_s=share, seed=seed)
+        else:
+            last = rank + 1 == len(order)
+            solution, _ = solve_lazily(
+                problem,
+                sub,
+                here,
+                end,
+                transits,
+                lambda p, t: solve(p, solver, time_limit_s=t, seed=seed),
+                share,
+                price_returns=last,
+            )
         for step in steps_from_tour(solution.tour):
             steps.append(TourStep(int(part[step.pass_index]), step.reverse))
         here = passes[steps[-1].pass_index].exit(steps[-1].reverse)

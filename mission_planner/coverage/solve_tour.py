@@ -6,16 +6,19 @@ of graph, reduction, solver and lower bound.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 from mission_planner.coverage.graph import build_problem, steps_from_tour
+from mission_planner.coverage.lazy import LazyRounds, TransitModel, solve_lazily
 from mission_planner.coverage.partition import (
     DENSE_MAX_PASSES,
+    PART_MAX_PASSES,
     solve_in_parts,
     transit_lower_bound,
 )
 from mission_planner.coverage.reductions import reduce
-from mission_planner.coverage.solvers import ProgressCallback, solve
+from mission_planner.coverage.solvers import GtspProblem, GtspSolution, ProgressCallback, solve
 from mission_planner.coverage.tour import tour_to_path
 from mission_planner.coverage.types import Pass, Pose, Tour
 from mission_planner.errors import InfeasiblePlan, SolverGaveUp
@@ -31,6 +34,7 @@ class SolvedTour:
     solver: str
     mode: str
     solve_time_s: float
+    lazy: LazyRounds | None = None
 
 
 def solve_tour(
@@ -44,13 +48,18 @@ def solve_tour(
     seed: int = 0,
     progress: ProgressCallback | None = None,
     dense_max_passes: int = DENSE_MAX_PASSES,
+    transits: TransitModel | None = None,
 ) -> SolvedTour:
     """The shortest tour the solver finds from ``start_xy`` over every pass and back.
+
+    With ``transits`` the edges the tour uses are priced by that model (lazy evaluation, see
+    :mod:`.lazy`) until the tour uses only real transit lengths.
 
     ``tour.lower_bound_m`` is the larger of the solver's own bound (when it has one) and the
     geometric bound of ``transit_lower_bound``: both are valid for the complete graph, so also
     for any reduction of it.
     """
+    t0 = time.perf_counter()
     bound = transit_lower_bound(passes, start_xy, turn_radius_m)
     start = Pose(start_xy[0], start_xy[1], 0.0)
     if len(passes) > dense_max_passes:
@@ -63,15 +72,28 @@ def solve_tour(
             time_limit_s=time_limit_s,
             seed=seed,
             progress=progress,
+            transits=transits,
+            max_part=min(PART_MAX_PASSES, dense_max_passes),  # no part above the dense limit
         )
-        transit = tour_to_path(Tour(start, steps, 0.0), passes, turn_radius_m).transit_length_m
-        tour = Tour(start, steps, transit, "feasible", bound)
+        drive = None if transits is None else transits.path
+        path = tour_to_path(Tour(start, steps, 0.0), passes, turn_radius_m, drive)
+        tour = Tour(start, steps, path.transit_length_m, "feasible", bound)
         return SolvedTour(tour, solver, "parts", seconds)
     problem = build_problem(passes, start_xy, turn_radius_m)
     if graph != "complete":
         problem = reduce(problem, graph)
+
+    def solve_once(p: GtspProblem, seconds: float) -> GtspSolution:
+        return solve(p, solver, time_limit_s=seconds, seed=seed, progress=progress)
+
+    lazy = None
     try:
-        solution = solve(problem, solver, time_limit_s=time_limit_s, seed=seed, progress=progress)
+        if transits is None:
+            solution = solve_once(problem, time_limit_s)
+        else:
+            solution, lazy = solve_lazily(
+                problem, passes, start_xy, None, transits, solve_once, time_limit_s
+            )
     except SolverGaveUp as exc:
         if graph == "complete":
             raise
@@ -81,6 +103,9 @@ def solve_tour(
         ) from None
     if solution.lower_bound is not None and graph == "complete":
         bound = max(bound, solution.lower_bound)
-    status = solution.status if graph == "complete" else "feasible"
+    status = (
+        solution.status if graph == "complete" and (lazy is None or lazy.converged) else "feasible"
+    )
     tour = Tour(start, steps_from_tour(solution.tour), solution.cost, status, bound)
-    return SolvedTour(tour, solution.solver, "dense", solution.solve_time_s)
+    seconds = solution.solve_time_s if lazy is None else time.perf_counter() - t0
+    return SolvedTour(tour, solution.solver, "dense", seconds, lazy)

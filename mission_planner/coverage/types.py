@@ -25,6 +25,7 @@ __all__ = [
     "Straight",
     "Tour",
     "TourStep",
+    "reversed_segment",
 ]
 
 Kind = Literal["coverage", "transit"]
@@ -76,8 +77,12 @@ class Straight:
 
     @property
     def end(self) -> Pose:
-        x, y, h = self.pose_at(self.length_m)
-        return Pose(float(x), float(y), float(h))
+        h = self.start.heading_rad
+        return Pose(
+            self.start.x_m + self.length_m * math.cos(h),
+            self.start.y_m + self.length_m * math.sin(h),
+            h,
+        )
 
 
 @dataclass(frozen=True)
@@ -123,8 +128,10 @@ class Arc:
 
     @property
     def end(self) -> Pose:
-        x, y, h = self.pose_at(self.length_m)
-        return Pose(float(x), float(y), float(h))
+        cx, cy = self.center
+        r, d = self.radius_m, self.turn
+        phi = self.start.heading_rad + d * self.angle_rad
+        return Pose(cx + d * r * math.sin(phi), cy - d * r * math.cos(phi), phi)
 
 
 Segment = Straight | Arc
@@ -205,7 +212,8 @@ class Cell:
 class Pass:
     """One pass: its covering segment from ``a`` to ``b`` (metres) and the strip width it covers.
 
-    Driven "up" means a -> b, "down" means b -> a.
+    Driven "up" means a -> b, "down" means b -> a. A pass that is not straight (a shoreline
+    pass) carries its ``route``: the straights and arcs driven up, from ``a`` to ``b``.
     """
 
     index: int
@@ -213,28 +221,55 @@ class Pass:
     a: tuple[float, float]
     b: tuple[float, float]
     width_m: float
+    route: tuple[Segment, ...] | None = field(default=None, repr=False, compare=False)
 
     @property
     def length_m(self) -> float:
+        if self.route is not None:
+            return float(sum(s.length_m for s in self.route))
         return math.hypot(self.b[0] - self.a[0], self.b[1] - self.a[1])
 
     @property
     def heading_up_rad(self) -> float:
+        """Heading at ``a`` when driven up (the whole pass's heading if it is straight)."""
+        if self.route is not None:
+            return self.route[0].start.heading_rad
         return math.atan2(self.b[1] - self.a[1], self.b[0] - self.a[0])
 
     def entry(self, reverse: bool) -> Pose:
         """Pose where the pass starts when driven up (``reverse`` False) or down."""
-        h = self.heading_up_rad
         if reverse:
-            return Pose(self.b[0], self.b[1], h + math.pi)
-        return Pose(self.a[0], self.a[1], h)
+            end = self._end_up()
+            return Pose(end.x_m, end.y_m, end.heading_rad + math.pi)
+        return Pose(self.a[0], self.a[1], self.heading_up_rad)
 
     def exit(self, reverse: bool) -> Pose:
         """Pose where the pass ends when driven up (``reverse`` False) or down."""
-        h = self.heading_up_rad
         if reverse:
-            return Pose(self.a[0], self.a[1], h + math.pi)
-        return Pose(self.b[0], self.b[1], h)
+            return Pose(self.a[0], self.a[1], self.heading_up_rad + math.pi)
+        return self._end_up()
+
+    def segments(self, reverse: bool) -> tuple[Segment, ...]:
+        """What the vehicle drives on this pass, as coverage segments, in the given direction."""
+        if self.route is None:
+            return (Straight(self.entry(reverse), self.length_m, COVERAGE),)
+        if not reverse:
+            return self.route
+        return tuple(reversed_segment(s) for s in reversed(self.route))
+
+    def _end_up(self) -> Pose:
+        if self.route is not None:
+            return self.route[-1].end
+        return Pose(self.b[0], self.b[1], self.heading_up_rad)
+
+
+def reversed_segment(seg: Segment) -> Segment:
+    """The same piece of ground driven the other way (an arc keeps its circle, turns mirrored)."""
+    end = seg.end
+    start = Pose(end.x_m, end.y_m, end.heading_rad + math.pi)
+    if isinstance(seg, Straight):
+        return Straight(start, seg.length_m, seg.kind)
+    return Arc(start, seg.radius_m, -seg.turn, seg.angle_rad, seg.kind)
 
 
 @dataclass(frozen=True)

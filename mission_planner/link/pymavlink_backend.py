@@ -20,13 +20,21 @@ import math
 import re
 import time
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
 from mission_planner.errors import LinkError, UploadTimeout, VehicleRejected
 from mission_planner.link.connection import Endpoint, parse_connection
+from mission_planner.link.telemetry import (
+    ItemReached,
+    MissionCurrent,
+    Position,
+    StatusText,
+    Telemetry,
+    VehicleState,
+)
 from mission_planner.link.transport import Transport, open_transport
 from mission_planner.link.types import (
     Progress,
@@ -90,6 +98,7 @@ class PymavlinkClient:
         )
         self._mav.robust_parsing = True
         self._inbox: deque[Any] = deque()
+        self._telemetry: deque[Telemetry] = deque()
         self._statustexts: deque[tuple[float, str]] = deque(maxlen=64)
         self._last_gcs_heartbeat = -1e9
         self._last_vehicle_heartbeat = 0.0
@@ -611,6 +620,93 @@ class PymavlinkClient:
             f"the vehicle on {self._name} did not answer {what} "
             f"({tries} tries, {timing.retry_s:g} s apart)"
         )
+
+    # ------------------------------------------------------------------ flying (link/fly.py)
+
+    def command(
+        self, command: int, params: Sequence[float] = (), *, timeout_s: float | None = None
+    ) -> int:
+        """Send COMMAND_LONG until its COMMAND_ACK arrives; return the MAV_RESULT.
+
+        Resent every ``retry_s`` (confirmation counting up, as the command protocol asks) up to
+        ``retries`` times; IN_PROGRESS answers keep the wait open. Telemetry that arrives in
+        the meantime is kept for :meth:`poll_telemetry`. Raises LinkError on silence.
+        """
+        p = [float(v) for v in params][:7]
+        p += [0.0] * (7 - len(p))
+        timing = self.timing
+        v = self.vehicle
+        deadline = time.monotonic() + (
+            timeout_s if timeout_s is not None else timing.retry_s * timing.retries
+        )
+        confirmation = 0
+        while time.monotonic() < deadline:
+            self._send(
+                mavlink2.MAVLink_command_long_message(
+                    v.system_id, v.component_id, command, min(confirmation, 255), *p
+                )
+            )
+            confirmation += 1
+            end = min(deadline, time.monotonic() + timing.retry_s)
+            while time.monotonic() < end:
+                msg = self._next(_POLL_S)
+                if msg is None:
+                    continue
+                if msg.get_type() == "COMMAND_ACK" and int(msg.command) == command:
+                    if getattr(msg, "target_system", 0) not in (0, self._mav.srcSystem):
+                        continue
+                    if int(msg.result) == mavlink2.MAV_RESULT_IN_PROGRESS:
+                        end = min(deadline, time.monotonic() + timing.retry_s)
+                        continue
+                    return int(msg.result)
+                event = _telemetry_from(msg)
+                if event is not None:
+                    self._telemetry.append(event)
+        raise LinkError(
+            f"the vehicle on {self._name} did not acknowledge command {command} "
+            f"({confirmation} tries, {timing.retry_s:g} s apart)"
+        )
+
+    def poll_telemetry(self, timeout_s: float) -> Telemetry | None:
+        """The next telemetry event from the vehicle, or None after ``timeout_s`` of none."""
+        if self._telemetry:
+            return self._telemetry.popleft()
+        end = time.monotonic() + timeout_s
+        while True:
+            msg = self._next(max(0.0, min(_POLL_S, end - time.monotonic())))
+            if msg is not None:
+                event = _telemetry_from(msg)
+                if event is not None:
+                    return event
+            if time.monotonic() >= end:
+                return None
+
+
+def _telemetry_from(msg: Any) -> Telemetry | None:
+    """Our value for a telemetry message, None for anything else."""
+    kind = msg.get_type()
+    if kind == "GLOBAL_POSITION_INT":
+        hdg = int(msg.hdg)
+        return Position(
+            time_s=int(msg.time_boot_ms) / 1000.0,
+            lat_deg=int(msg.lat) / 1e7,
+            lon_deg=int(msg.lon) / 1e7,
+            alt_rel_m=int(msg.relative_alt) / 1000.0,
+            heading_deg=None if hdg == 65535 else hdg / 100.0,
+            north_m_s=int(msg.vx) / 100.0,
+            east_m_s=int(msg.vy) / 100.0,
+        )
+    if kind == "MISSION_CURRENT":
+        state = getattr(msg, "mission_state", 0)
+        return MissionCurrent(int(msg.seq), int(state) if state else None)
+    if kind == "MISSION_ITEM_REACHED":
+        return ItemReached(int(msg.seq))
+    if kind == "HEARTBEAT":
+        armed = bool(int(msg.base_mode) & mavlink2.MAV_MODE_FLAG_SAFETY_ARMED)
+        return VehicleState(armed, int(msg.custom_mode), int(msg.system_status))
+    if kind == "STATUSTEXT":
+        return StatusText(int(msg.severity), str(msg.text).rstrip("\x00"))
+    return None
 
 
 def _item_from_msg(msg: Any, is_int: bool) -> MissionItem:

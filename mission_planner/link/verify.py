@@ -125,6 +125,7 @@ _ARDUPILOT: dict[int, _ParamRules] = {
     MavCmd.DO_LAND_START: (None, None, None, None),
     MavCmd.DO_SET_ROI: (_u16, None, None, None),
     MavCmd.DO_SET_CAM_TRIGG_DIST: (_keep, None, None, None),
+    MavCmd.JUMP_TAG: (_u16, None, None, None),
 }
 _WAYPOINT_PLANE: _ParamRules = (None, _u8_max255, _u8_max255, None)
 _WAYPOINT_OTHER: _ParamRules = (_u16, None, None, None)  # Rover, Copter: delay in seconds

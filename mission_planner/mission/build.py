@@ -1,12 +1,15 @@
 """Path -> mission items: straights to waypoints, arcs sampled within a chord tolerance.
 
 The path is in metres; ``to_lonlat(x, y)`` (arrays in, arrays out) maps it to degrees only here,
-at the MAVLink boundary. Collinear straights collapse into one leg; each Dubins arc becomes
-the fewest equal chords whose sagitta stays within ``arc_tolerance_m``.
+at the MAVLink boundary. Each Dubins arc becomes the fewest equal chords whose sagitta stays
+within ``arc_tolerance_m``; then, within one pass or one transit, vertices the polyline can skip
+within half that tolerance go (collinear straights collapse into one leg, a shoreline pass's
+many small arcs into a few chords), so the waypoints stay within 1.5x the tolerance.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -15,6 +18,7 @@ import numpy as np
 
 from mission_planner.coverage.types import COVERAGE, Arc, Kind, Path, Straight
 from mission_planner.errors import InvalidOption, TooManyItems
+from mission_planner.mission.markers import pass_end_tag, pass_start_tag
 from mission_planner.mission.mavlink_enums import MavCmd, MavFrame
 from mission_planner.mission.profiles import VehicleProfile
 from mission_planner.mission.types import Mission, MissionItem, home_item
@@ -26,6 +30,7 @@ __all__ = [
     "build_items",
     "build_mission",
     "check_item_limit",
+    "flown_positions",
     "mission_length_m",
     "track_points",
 ]
@@ -35,6 +40,9 @@ ToLonLat = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
 # Largest angle one chord may span, even where the tolerance would allow more: beyond a quarter
 # turn two points no longer tell the autopilot which way round the turn goes.
 _MAX_CHORD_ANGLE_RAD = math.pi / 2
+# Share of the arc tolerance that merging chords may add: a merged leg stays within
+# (1 + _MERGE_SHARE) x the tolerance of the path (chord vertices are on it, within tolerance).
+_MERGE_SHARE = 0.5
 # Vertices closer than this to the line through their neighbours are collinear (metres).
 _COLLINEAR_EPS_M = 1e-6
 
@@ -106,7 +114,7 @@ def track_points(path: Path, arc_tolerance_m: float) -> TrackPoints:
         else:  # pragma: no cover - Segment is a closed union
             raise TypeError(f"unknown path segment {type(seg).__name__}")
     xy = np.array(pts, dtype=float)
-    keep = _non_collinear(xy, kinds)
+    keep = _non_collinear(xy, kinds, max(arc_tolerance_m * _MERGE_SHARE, _COLLINEAR_EPS_M))
     xy = xy[keep]
     kept_kinds = [kinds[i - 1] for i in np.flatnonzero(keep)[1:]]
     kind_in: tuple[Kind | None, ...] = (None, *kept_kinds)
@@ -114,11 +122,13 @@ def track_points(path: Path, arc_tolerance_m: float) -> TrackPoints:
     return TrackPoints(xy, kind_in, kind_out)
 
 
-def _non_collinear(xy: np.ndarray, kinds: Sequence[Kind]) -> np.ndarray:
-    """Mask of vertices to keep: drop interior ones on the straight line through their neighbours.
+def _non_collinear(xy: np.ndarray, kinds: Sequence[Kind], tolerance_m: float) -> np.ndarray:
+    """Mask of vertices to keep: drop those the polyline can skip within ``tolerance_m``.
 
     A vertex where the kind changes (a pass starts or ends) is always kept. Removal is greedy
-    from the last kept vertex, so a long run of collinear pieces collapses into one leg.
+    from the last kept vertex: a vertex goes if the leg from the anchor to the next vertex stays
+    within the tolerance of every vertex dropped since the anchor. A long run of collinear
+    pieces collapses into one leg, and a shoreline pass's many small arcs into a few chords.
     """
     n = xy.shape[0]
     keep = np.ones(n, dtype=bool)
@@ -127,24 +137,23 @@ def _non_collinear(xy: np.ndarray, kinds: Sequence[Kind]) -> np.ndarray:
         if kinds[i - 1] != kinds[i]:
             anchor = i
             continue
-        a, b, c = xy[anchor], xy[i], xy[i + 1]
-        ac = c - a
-        length = math.hypot(ac[0], ac[1])
-        ab = b - a
-        if length <= _COLLINEAR_EPS_M:
-            # Degenerate (zero-length) leg: b duplicates the anchor.
-            if math.hypot(ab[0], ab[1]) <= _COLLINEAR_EPS_M:
-                keep[i] = False
-            else:
-                anchor = i
-            continue
-        cross = abs(ac[0] * ab[1] - ac[1] * ab[0]) / length
-        along = (ab[0] * ac[0] + ab[1] * ac[1]) / length
-        if cross <= _COLLINEAR_EPS_M and 0.0 <= along <= length:
+        if _leg_fits(xy[anchor], xy[i + 1], xy[anchor + 1 : i + 1], tolerance_m):
             keep[i] = False
         else:
             anchor = i
     return keep
+
+
+def _leg_fits(a: np.ndarray, c: np.ndarray, between: np.ndarray, tolerance_m: float) -> bool:
+    """Every point of ``between`` lies within the tolerance of the segment a-c (and along it)."""
+    ac = c - a
+    length = math.hypot(ac[0], ac[1])
+    rel = between - a
+    if length <= _COLLINEAR_EPS_M:
+        return bool(np.all(np.hypot(rel[:, 0], rel[:, 1]) <= _COLLINEAR_EPS_M))
+    along = (rel @ ac) / length
+    cross = np.abs(ac[0] * rel[:, 1] - ac[1] * rel[:, 0]) / length
+    return bool(np.all(cross <= tolerance_m) and np.all(along >= 0) and np.all(along <= length))
 
 
 def check_item_limit(count: int, max_items: int, *, arc_tolerance_m: float | None = None) -> None:
@@ -155,8 +164,9 @@ def check_item_limit(count: int, max_items: int, *, arc_tolerance_m: float | Non
     err = TooManyItems(
         f"the mission has {count} items but the vehicle stores at most {max_items} (home "
         f"included). Reduce them with a coarser --arc-tolerance{now}, a larger --swath-width "
-        "or --turn-radius, or without --camera-trigger; fly it as several sorties with --split "
-        "(or --max-length); or raise --max-items if the autopilot has more mission storage"
+        "or --turn-radius, or without --camera-trigger or --pass-markers; fly it as several "
+        "sorties with --split (or --max-length); or raise --max-items if the autopilot has more "
+        "mission storage"
     )
     err.count = count  # type: ignore[attr-defined]
     err.limit = max_items  # type: ignore[attr-defined]
@@ -182,11 +192,14 @@ def build_items(
     land_heading_deg: float | None = None,
     final_heading_rad: float | None = None,
     home_alt_m: float = 0.0,
+    pass_markers: bool = False,
 ) -> list[MissionItem]:
     """The item list for one track: home, vehicle preamble, waypoints, sensor and end items.
 
     Item numbering (``seq``) is final. ``final_heading_rad`` (internal convention, CCW from
     +easting) orients a plane's landing approach when ``land_heading_deg`` is not given.
+    ``pass_markers`` puts a JUMP_TAG at each pass start and end (camera triggers already mark
+    them), so the mission itself says which legs are passes (see ``mission.markers``).
     """
     if camera_trigger_m is not None and not (
         math.isfinite(camera_trigger_m) and camera_trigger_m > 0
@@ -236,6 +249,7 @@ def build_items(
     add(MavCmd.DO_CHANGE_SPEED, MavFrame.MISSION, (profile.speed_type, profile.speed_m_s, -1.0))
 
     start_off_home = _distance_m(home_lat, home_lon, lat[0], lon[0]) > profile.acceptance_radius_m
+    passes_begun = 0
     for i in range(len(points)):
         if i > 0 or start_off_home:
             waypoint(i)
@@ -244,6 +258,12 @@ def build_items(
                 trigger(0.0)
             if points.starts_pass(i):
                 trigger(camera_trigger_m)
+        elif pass_markers:
+            if points.ends_pass(i):
+                add(MavCmd.JUMP_TAG, MavFrame.MISSION, (pass_end_tag(passes_begun),))
+            if points.starts_pass(i):
+                passes_begun += 1
+                add(MavCmd.JUMP_TAG, MavFrame.MISSION, (pass_start_tag(passes_begun),))
 
     end = profile.end
     if end == "rtl":
@@ -322,24 +342,30 @@ _NAV_TARGETS = frozenset(
 )
 
 
+def flown_positions(items: Sequence[MissionItem]) -> list[tuple[float, float]]:
+    """(lat, lon) of every place the vehicle is sent, in order: home, each positioned NAV item,
+    and home again on RTL. The one reading of "where does this mission go" that the length and
+    the coverage checks share."""
+    if not items:
+        return []
+    home = (items[0].x, items[0].y)
+    out = [home]
+    for it in items[1:]:
+        if it.command in _NAV_TARGETS and it.is_global:
+            out.append((it.x, it.y))
+        elif it.command == MavCmd.NAV_RETURN_TO_LAUNCH:
+            out.append(home)
+    return out
+
+
 def mission_length_m(items: Sequence[MissionItem]) -> float:
     """Distance flown from home through every positioned NAV item, and home again on RTL.
 
     Measured on the items themselves (degrees), so it includes what the track does not: the
     landing approach, and the straight way home that RTL, hold and land all take.
     """
-    if not items:
-        return 0.0
-    lat, lon = items[0].x, items[0].y
-    total = 0.0
-    for it in items[1:]:
-        if it.command in _NAV_TARGETS and it.is_global:
-            total += _distance_m(lat, lon, it.x, it.y)
-            lat, lon = it.x, it.y
-        elif it.command == MavCmd.NAV_RETURN_TO_LAUNCH:
-            total += _distance_m(lat, lon, items[0].x, items[0].y)
-            lat, lon = items[0].x, items[0].y
-    return total
+    pts = flown_positions(items)
+    return float(sum(_distance_m(*a, *b) for a, b in itertools.pairwise(pts)))
 
 
 def _distance_m(lat1: float, lon1: float, lat2: float, lon2: float) -> float:
@@ -361,6 +387,7 @@ def build_mission(
     max_items: int | None = None,
     land_heading_deg: float | None = None,
     home_alt_m: float = 0.0,
+    pass_markers: bool = False,
 ) -> Mission:
     """A whole mission for ``path`` (metres) on ``profile``; raises TooManyItems over the limit.
 
@@ -382,6 +409,7 @@ def build_mission(
         land_heading_deg=land_heading_deg,
         final_heading_rad=path.end.heading_rad,
         home_alt_m=home_alt_m,
+        pass_markers=pass_markers,
     )
     check_item_limit(len(items), limit, arc_tolerance_m=arc_tolerance_m)
     return Mission(

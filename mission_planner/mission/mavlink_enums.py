@@ -48,6 +48,7 @@ class MavCmd(IntEnum):
     DO_LAND_START = 189
     DO_SET_ROI = 201
     DO_SET_CAM_TRIGG_DIST = 206
+    JUMP_TAG = 600
 
 
 class MavFrame(IntEnum):

@@ -47,6 +47,7 @@ def split_mission(
     transit: Literal["straight"] | TransitFn = "straight",
     land_heading_deg: float | None = None,
     home_alt_m: float = 0.0,
+    pass_markers: bool = False,
 ) -> list[Mission]:
     """Sorties covering ``path`` in order, each within ``max_items`` and ``max_length_m``.
 
@@ -79,6 +80,7 @@ def split_mission(
             land_heading_deg=land_heading_deg,
             final_heading_rad=path.end.heading_rad if b == n - 1 else None,
             home_alt_m=home_alt_m,
+            pass_markers=pass_markers,
         )
         return items, mission_length_m(items)
 

@@ -8,7 +8,7 @@ import numpy as np
 import shapely
 from shapely.geometry import LineString, MultiPolygon, Polygon
 
-from mission_planner.coverage.types import COVERAGE, Arc, Pass, Path, Pose, Tour
+from mission_planner.coverage.types import COVERAGE, Arc, Pass, Path, Tour
 
 __all__ = [
     "check_cells",
@@ -47,15 +47,15 @@ def check_tour_visits_every_pass(tour: Tour, passes: list[Pass]) -> None:
 def check_path_drives_passes(
     path: Path, tour: Tour, passes: list[Pass], tol_m: float = 1e-6
 ) -> None:
-    """4: the path's coverage straights are the tour's passes, in order and direction."""
+    """4: the path's coverage segments are the tour's passes, in order and direction."""
     cover = [s for s in path.segments if s.kind == COVERAGE]
-    assert len(cover) == len(tour.steps), "4: coverage segments and tour steps differ in number"
-    for seg, step in zip(cover, tour.steps, strict=True):
-        want: Pose = passes[step.pass_index].entry(step.reverse)
-        got = seg.start
-        assert math.hypot(got.x_m - want.x_m, got.y_m - want.y_m) <= tol_m, "4: pass entry moved"
-        assert _angle_diff(got.heading_rad, want.heading_rad) <= 1e-9, "4: pass direction wrong"
-        assert abs(seg.length_m - passes[step.pass_index].length_m) <= tol_m, "4: pass length"
+    want = [seg for step in tour.steps for seg in passes[step.pass_index].segments(step.reverse)]
+    assert len(cover) == len(want), "4: coverage segments and the tour's passes differ in number"
+    for got, expect in zip(cover, want, strict=True):
+        a, b = got.start, expect.start
+        assert math.hypot(a.x_m - b.x_m, a.y_m - b.y_m) <= tol_m, "4: pass entry moved"
+        assert _angle_diff(a.heading_rad, b.heading_rad) <= 1e-9, "4: pass direction wrong"
+        assert abs(got.length_m - expect.length_m) <= tol_m, "4: pass length"
 
 
 def check_cells(cells: list[Polygon], polygon: MultiPolygon, *, rel_tol: float = 1e-6) -> None:

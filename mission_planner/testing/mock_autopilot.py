@@ -16,9 +16,12 @@ mission protocol the way ArduPilot's ``MissionItemProtocol`` and ``AP_Mission`` 
   differently) and read back from that storage, item 0 being the vehicle's home.
 
 Faults can be injected: packet drop each way, duplication, delay and jitter, reordering, and a
-reboot in the middle of an upload. Use it as a context manager (it runs in a thread on
-OS-chosen ports) or from the command line:
-``python -m mission_planner.testing.mock_autopilot --port 14550 --vehicle boat --drop 0.2``.
+reboot in the middle of an upload. With ``flight=FlightSim(...)`` it also flies: it accepts ARM,
+mode AUTO and MISSION_START, flies the stored mission with the simulated vehicle and streams
+GLOBAL_POSITION_INT, MISSION_CURRENT and MISSION_ITEM_REACHED (see ``testing.mock_flight``).
+Use it as a context manager (it runs in a thread on OS-chosen ports) or from the command line:
+``python -m mission_planner.testing.mock_autopilot --port 14550 --vehicle boat --drop 0.2``
+(``--fly --speedup 50`` to fly).
 """
 
 from __future__ import annotations
@@ -49,8 +52,9 @@ from mission_planner.mission.mavlink_enums import (
     MavType,
 )
 from mission_planner.mission.types import MissionItem
+from mission_planner.testing.mock_flight import FlightSim, MockFlight
 
-__all__ = ["Faults", "MockAutopilot", "MockTiming", "main"]
+__all__ = ["Faults", "FlightSim", "MockAutopilot", "MockTiming", "main"]
 
 _R = MavMissionResult
 _VEHICLES = {
@@ -149,6 +153,7 @@ class MockAutopilot:
         faults: Faults | None = None,
         timing: MockTiming | None = None,
         seed: int = 0,
+        flight: FlightSim | None = None,
     ) -> None:
         if vehicle not in _VEHICLES:
             raise ValueError(f"vehicle must be one of {sorted(_VEHICLES)}, got {vehicle!r}")
@@ -174,6 +179,7 @@ class MockAutopilot:
         self._rebooting_until = 0.0
         self._reboot_armed = self.faults.reboot_after_items is not None
         self._last_heartbeat = -1e9
+        self._flight = MockFlight(vehicle, home, flight) if flight is not None else None
         self._udp: socket.socket | None = None
         self._tcp: socket.socket | None = None
         if udp_port is not None:
@@ -281,15 +287,18 @@ class MockAutopilot:
                 return
             if now - self._last_heartbeat >= self.timing.heartbeat_s:
                 self._last_heartbeat = now
+                base, custom, status = (
+                    self._flight.heartbeat_fields()
+                    if self._flight is not None
+                    else (mavlink2.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 0, mavlink2.MAV_STATE_STANDBY)
+                )
                 hb = mavlink2.MAVLink_heartbeat_message(
-                    self.mav_type,
-                    MavAutopilot.ARDUPILOTMEGA,
-                    mavlink2.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
-                    0,
-                    mavlink2.MAV_STATE_STANDBY,
-                    3,
+                    self.mav_type, MavAutopilot.ARDUPILOTMEGA, base, custom, status, 3
                 )
                 self._broadcast(hb)
+            if self._flight is not None:
+                for msg in self._flight.tick(now):
+                    self._broadcast(msg)
             self._update_upload(now)
             while self._queue and self._queue[0][0] <= now:
                 _, _, link, data = heapq.heappop(self._queue)
@@ -434,6 +443,9 @@ class MockAutopilot:
 
     def _handle(self, link: _Link, msg: Any) -> None:
         kind = msg.get_type()
+        if self._flight is not None and kind in ("COMMAND_LONG", "COMMAND_INT", "SET_MODE"):
+            self._on_flight_command(link, msg)
+            return
         if getattr(msg, "mission_type", 0) != 0 and kind.startswith("MISSION_"):
             self._ack(link, msg, _R.MAV_MISSION_UNSUPPORTED)
             return
@@ -458,7 +470,38 @@ class MockAutopilot:
                 self._ack(link, msg, _R.MAV_MISSION_ERROR)
                 return
             self._storage = [self._home_item()]
+            self._mission_changed()
             self._ack(link, msg, _R.MAV_MISSION_ACCEPTED)
+
+    def _mission_changed(self) -> None:
+        if self._flight is not None:
+            self._flight.mission_changed((self._home_item(), *self._storage[1:]))
+
+    def _on_flight_command(self, link: _Link, msg: Any) -> None:
+        """ARM, mode, MISSION_START, message intervals: answered with COMMAND_ACK."""
+        assert self._flight is not None
+        if msg.target_system not in (0, self._mav.srcSystem):
+            return
+        kind = msg.get_type()
+        texts: list[Any] = []
+        if kind == "SET_MODE":
+            command = mavlink2.MAV_CMD_DO_SET_MODE  # ArduPilot acks SET_MODE as this command
+            result = self._flight.set_mode(int(msg.custom_mode))
+        else:
+            command = int(msg.command)
+            last = ("param5", "param6", "param7") if kind == "COMMAND_LONG" else ("x", "y", "z")
+            names = ("param1", "param2", "param3", "param4", *last)
+            p = tuple(float(getattr(msg, name)) for name in names)
+            result, texts = self._flight.command(command, p)
+        for text in texts:
+            self._broadcast(text)
+        self._reply(
+            link,
+            mavlink2.MAVLink_command_ack_message(
+                command, result, 0, 0, msg.get_srcSystem(), msg.get_srcComponent()
+            ),
+        )
+        self._last_heartbeat = -1e9  # show the new mode or arming state at once
 
     def _on_count(self, link: _Link, msg: Any) -> None:
         self.stats.counts_received += 1
@@ -478,6 +521,7 @@ class MockAutopilot:
         del self._storage[max(1, count) :]
         if count == 0:
             self._upload = None
+            self._mission_changed()
             self._ack(link, msg, _R.MAV_MISSION_ACCEPTED)
             return
         now = time.monotonic()
@@ -553,6 +597,7 @@ class MockAutopilot:
         if up.request_i > up.request_last:
             self._upload = None
             self.stats.uploads_accepted += 1
+            self._mission_changed()
             self._broadcast_text(6, "Flight plan received")
             self._ack(link, msg, _R.MAV_MISSION_ACCEPTED)
             return
@@ -730,6 +775,8 @@ def _store(msg: Any, is_int: bool, vehicle: str) -> tuple[int, MissionItem | Non
         out[0], out[1] = float(_c_uint(p[0], 8)), float(_c_uint(p[1], 8))
     elif cmd == MavCmd.DO_SET_SERVO:
         out[0], out[1] = float(_c_uint(p[0], 8)), float(_c_uint(p[1], 16))
+    elif cmd == MavCmd.JUMP_TAG:
+        out[0] = float(_c_uint(p[0], 16))  # cmd.content.jump.target, ArduPilot 4.4+
     else:
         return _R.MAV_MISSION_UNSUPPORTED, None
     frame = MavFrame.GLOBAL  # ArduPilot leaves the frame of a non-location item at 0
@@ -807,6 +854,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     ap.add_argument("--rerequest", type=float, default=1.0, help="re-request after (s)")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument(
+        "--fly",
+        action="store_true",
+        help="fly the stored mission when armed in AUTO (place --home at the mission's home)",
+    )
+    ap.add_argument("--speedup", type=float, default=1.0, help="simulated time per wall second")
+    ap.add_argument(
+        "--position-hz", type=float, default=4.0, help="GLOBAL_POSITION_INT per simulated second"
+    )
     args = ap.parse_args(argv)
     faults = Faults(
         drop_in=args.drop,
@@ -829,6 +885,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         faults=faults,
         timing=replace(MockTiming(), rerequest_s=args.rerequest),
         seed=args.seed,
+        flight=FlightSim(speedup=args.speedup, position_hz=args.position_hz) if args.fly else None,
     )
     where = f"udp {args.host}:{mock.udp_port}"
     if args.tcp_port is not None:

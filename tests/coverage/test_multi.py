@@ -25,8 +25,15 @@ from mission_planner.coverage.multi import (
     positions_along,
     route_clustering,
     split_tour,
+    stagger_delays,
 )
-from mission_planner.coverage.multi.routes import best_directions
+from mission_planner.coverage.multi.routes import (
+    best_directions,
+    directions_along,
+    dubins_legs,
+    legs_from_weights,
+)
+from mission_planner.coverage.multi.split import split_legs
 from mission_planner.coverage.passes import make_passes
 from mission_planner.coverage.reductions import reduce
 from mission_planner.coverage.solvers import solve
@@ -225,9 +232,67 @@ def test_route_clustering_solves_its_own_tour_when_not_given_one():
     start = (150.0, -80.0)
     result = route_clustering(passes, start, RADIUS, 3, time_limit_s=0.6, executor=SERIAL)
     _check_multi(result, passes, start)
-    assert set(result.timings_s) >= {"graph", "solve", "split", "reoptimise", "path"}
+    assert set(result.timings_s) >= {"solve", "split", "reoptimise", "path"}
     assert result.base_tour_length_m is not None
     assert result.makespan_m < result.base_tour_length_m
+    assert result.solve_modes == ("dense", "dense")
+
+
+def test_tour_legs_from_dubins_are_the_matrix_entries():
+    rng = np.random.default_rng(5)
+    passes = [
+        Pass(i, 0, tuple(rng.uniform(0, 300, 2)), tuple(rng.uniform(0, 300, 2)), 30.0)
+        for i in range(9)
+    ]
+    start = (-20.0, 40.0)
+    order = [int(p) for p in rng.permutation(9)]
+    weights = build_problem(passes, start, RADIUS).weights
+    want, got = legs_from_weights(weights, order), dubins_legs(passes, order, start, RADIUS)
+    for name in ("leave", "back", "step"):
+        assert getattr(got, name) == pytest.approx(getattr(want, name), rel=1e-12), name
+    coverage = np.array([p.length_m for p in passes])
+    by_matrix = split_tour(weights, order, coverage, 3)
+    by_legs = split_legs(got, order, coverage, 3)
+    assert by_legs == by_matrix
+
+
+def test_route_clustering_of_a_lake_above_the_dense_limit_solves_in_parts(monkeypatch):
+    """Small dense_max_passes: the single tour and the big pieces go through the parts mode,
+    and no GTSP bigger than the limit is ever built."""
+    import mission_planner.coverage.partition as partition
+    import mission_planner.coverage.solve_tour as solve_tour_module
+
+    built: list[int] = []
+    for module in (partition, solve_tour_module):
+        real = module.build_problem
+
+        def counting(passes, *args, _real=real, **kwargs):
+            built.append(len(passes))
+            return _real(passes, *args, **kwargs)
+
+        monkeypatch.setattr(module, "build_problem", counting)
+    _, passes, start = _sample_lake_passes(swath=60.0)
+    limit = 12
+    assert len(passes) > 3 * limit
+    result = route_clustering(
+        passes,
+        start,
+        RADIUS,
+        2,
+        solver="native",
+        time_limit_s=2.0,
+        executor=SERIAL,
+        dense_max_passes=limit,
+    )
+    _check_multi(result, passes, start)
+    assert result.solve_modes[0] == "parts" and "parts" in result.solve_modes[1:]
+    assert built and max(built) <= limit
+    # the makespan is still a real k-split: no worse than the cut's FHK bound
+    single = result.base_tour_length_m
+    assert result.makespan_m <= single / 2 + max(
+        directions_along(dubins_legs(passes, [i], start, RADIUS))[1] + p.length_m
+        for i, p in enumerate(passes)
+    )
 
 
 def test_route_clustering_cuts_a_tour_of_a_reduced_graph():
@@ -383,6 +448,32 @@ def test_launch_area_can_be_left_out():
     late = min_separation([east, north], 1.0, 0.5, start_delays_s=[0.0, 8.0])
     assert late.min_distance_m == pytest.approx(0.0)  # north waits at the start until t = 8
     assert late.time_s == pytest.approx(0.0)
+
+
+def _square_loop(side: float) -> Path:
+    """From (0, 0) round a square, anticlockwise, and home (straights only)."""
+    segs, pose = [], Pose(0.0, 0.0, 0.0)
+    for _ in range(4):
+        seg = Straight(pose, side)
+        segs.append(seg)
+        pose = Pose(seg.end.x_m, seg.end.y_m, seg.end.heading_rad + math.pi / 2)
+    return Path(tuple(segs))
+
+
+def test_a_staggered_start_separates_boats_on_the_same_loop():
+    # Two boats on one route: together they are never apart; 300 s apart at 1 m/s they are a
+    # side of the square apart, at least 300 / sqrt(2) m across a corner.
+    loop = _square_loop(300.0)
+    together = min_separation([loop, loop], 1.0, 1.0, ignore_within_m=50.0)
+    assert together.min_distance_m == pytest.approx(0.0)
+    delays = stagger_delays(2, 300.0)
+    assert delays == [0.0, 300.0]
+    apart = min_separation([loop, loop], 1.0, 1.0, ignore_within_m=50.0, start_delays_s=delays)
+    assert apart.min_distance_m == pytest.approx(300.0 / math.sqrt(2.0), rel=1e-3)
+    with pytest.raises(InvalidOption, match="--stagger-s"):
+        stagger_delays(2, -1.0)
+    with pytest.raises(InvalidOption, match="--stagger-s"):
+        stagger_delays(2, math.nan)
 
 
 def test_positions_follow_arcs_and_straights():

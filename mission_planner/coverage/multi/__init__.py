@@ -5,7 +5,8 @@
 * :func:`area_clustering` shares the passes out first, in bands of neighbouring strips (or
   wedges around the launch point), then solves one small GTSP per band, in parallel on an
   :class:`Executor`.
-* :func:`min_separation` reports how close two boats come when all leave at once.
+* :func:`min_separation` reports how close two boats come when all leave at once, or one
+  after another (:func:`stagger_delays`).
 
 Both planners return a :class:`MultiPlan` of :class:`VehiclePlan` (a Tour and its Path each);
 :func:`plan_vehicles` picks one by name, as the CLI's ``--clustering`` does.
@@ -27,8 +28,14 @@ from mission_planner.coverage.multi.executor import (
 )
 from mission_planner.coverage.multi.result import MultiPlan, VehiclePlan
 from mission_planner.coverage.multi.route_clustering import route_clustering
-from mission_planner.coverage.multi.separation import Separation, min_separation, positions_along
+from mission_planner.coverage.multi.separation import (
+    Separation,
+    min_separation,
+    positions_along,
+    stagger_delays,
+)
 from mission_planner.coverage.multi.split import TourSplit, min_max_partition, split_tour
+from mission_planner.coverage.partition import DENSE_MAX_PASSES
 from mission_planner.coverage.types import Pass
 from mission_planner.errors import InvalidOption
 
@@ -52,6 +59,7 @@ __all__ = [
     "positions_along",
     "route_clustering",
     "split_tour",
+    "stagger_delays",
 ]
 
 #: The ``--clustering`` choices; the first is the default.
@@ -69,9 +77,19 @@ def plan_vehicles(
     time_limit_s: float = 10.0,
     seed: int = 0,
     executor: Executor | None = None,
+    dense_max_passes: int = DENSE_MAX_PASSES,
 ) -> MultiPlan:
-    """Route (``"route"``) or area (``"area"``) clustering of ``passes`` over ``vehicles``."""
-    common = {"solver": solver, "time_limit_s": time_limit_s, "seed": seed, "executor": executor}
+    """Route (``"route"``) or area (``"area"``) clustering of ``passes`` over ``vehicles``.
+
+    Tours over more than ``dense_max_passes`` passes are solved in spatial parts.
+    """
+    common = {
+        "solver": solver,
+        "time_limit_s": time_limit_s,
+        "seed": seed,
+        "executor": executor,
+        "dense_max_passes": dense_max_passes,
+    }
     if method == "route":
         return route_clustering(passes, start_xy, turn_radius_m, vehicles, **common)
     if method == "area":

@@ -39,6 +39,7 @@ from mission_planner.coverage.multi.executor import Executor, default_executor
 from mission_planner.coverage.multi.result import MultiPlan, vehicle_plan
 from mission_planner.coverage.multi.routes import GroupJob, solve_group
 from mission_planner.coverage.multi.split import min_max_partition
+from mission_planner.coverage.partition import DENSE_MAX_PASSES
 from mission_planner.coverage.types import Pass
 from mission_planner.errors import InvalidOption
 
@@ -155,13 +156,14 @@ def area_clustering(
     seed: int = 0,
     executor: Executor | None = None,
     ordering: Ordering = "sweep",
+    dense_max_passes: int = DENSE_MAX_PASSES,
 ) -> MultiPlan:
     """Plan ``vehicles`` routes from ``start_xy``: groups first, then one GTSP per group.
 
     ``ordering`` is how passes are lined up before the cut (see the module). Each group's
     solver gets its share of ``time_limit_s`` by pass count, so the solvers together use about
     one time limit of CPU; on ``executor`` (default: processes) the wall time is that divided
-    by the workers.
+    by the workers. Groups above ``dense_max_passes`` are solved in spatial parts.
     """
     check_inputs(passes, vehicles, time_limit_s)
     t0 = time.perf_counter()
@@ -177,6 +179,7 @@ def area_clustering(
             time_limit_s=time_share(time_limit_s, len(g), n),
             seed=seed + k,
             passes=tuple(passes[i] for i in g),
+            dense_max_passes=dense_max_passes,
         )
         for k, g in enumerate(groups)
     ]
@@ -200,4 +203,5 @@ def area_clustering(
             "graph_cpu": sum(r.graph_time_s for r in routes),
             "solve_cpu": sum(r.solve_time_s for r in routes),
         },
+        solve_modes=tuple(sorted({r.mode for r in routes})),
     )

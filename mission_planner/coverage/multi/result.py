@@ -33,7 +33,9 @@ class MultiPlan:
     """Every vehicle's plan; the makespan is the longest vehicle route (metres).
 
     ``base_tour_length_m`` is the length of the single-vehicle tour that route clustering cut,
-    with its directions re-chosen best (None for area clustering). ``vehicles`` may be fewer
+    with its directions re-chosen best (None for area clustering). ``solve_modes`` says how the
+    tours were solved: route clustering's single tour ("given", "dense" or "parts") and then
+    the modes its re-solves used; area clustering's group modes. ``vehicles`` may be fewer
     than ``vehicles_requested``: route clustering leaves a vehicle idle when it would not
     shorten the makespan, and no plan has more vehicles than passes.
     """
@@ -44,6 +46,7 @@ class MultiPlan:
     planning_time_s: float
     timings_s: dict[str, float] = field(default_factory=dict)
     base_tour_length_m: float | None = None
+    solve_modes: tuple[str, ...] = ()
 
     @property
     def makespan_m(self) -> float:

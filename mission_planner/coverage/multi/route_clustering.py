@@ -5,6 +5,10 @@ good global order, so the pieces fit together with little wasted transit. The cu
 min-max k-split of :mod:`.split`. Each piece is then solved again as its own small GTSP from
 the start: the cut only chose where pieces end, and a piece's best order can differ once it
 starts and ends at the launch point. A re-solved piece is kept only when it is shorter.
+
+Memory stays linear in passes above ``dense_max_passes``: the single tour and every re-solve go
+through :func:`~mission_planner.coverage.solve_tour.solve_tour` (spatial parts for big ones),
+and the cut reads only the 8n transits along the tour (:func:`.routes.dubins_legs`).
 """
 
 from __future__ import annotations
@@ -13,18 +17,21 @@ import time
 
 import numpy as np
 
-from mission_planner.coverage.graph import build_problem
 from mission_planner.coverage.multi.common import check_inputs, map_largest_first, time_share
 from mission_planner.coverage.multi.executor import Executor, default_executor
 from mission_planner.coverage.multi.result import MultiPlan, vehicle_plan
 from mission_planner.coverage.multi.routes import (
     GroupJob,
     GroupRoute,
-    best_directions,
+    TourLegs,
+    directions_along,
+    dubins_legs,
+    legs_from_weights,
     solve_group,
-    sub_problem,
 )
-from mission_planner.coverage.multi.split import split_tour
+from mission_planner.coverage.multi.split import split_legs
+from mission_planner.coverage.partition import DENSE_MAX_PASSES
+from mission_planner.coverage.solve_tour import solve_tour
 from mission_planner.coverage.solvers import GtspProblem, solve
 from mission_planner.coverage.types import Pass, Tour
 from mission_planner.errors import InvalidOption, SolverGaveUp
@@ -48,14 +55,16 @@ def route_clustering(
     problem: GtspProblem | None = None,
     tour: Tour | None = None,
     reoptimise: bool = True,
+    dense_max_passes: int = DENSE_MAX_PASSES,
 ) -> MultiPlan:
     """Plan ``vehicles`` routes from ``start_xy`` by cutting one tour over all ``passes``.
 
     ``problem`` and ``tour`` let a caller that already solved the single-vehicle plan reuse it
-    (``problem`` must be the complete or a reduced graph of exactly these passes and start);
-    otherwise both are computed here, the tour with ``time_limit_s``. The re-solves of the
-    pieces share ``REOPTIMISE_SHARE * time_limit_s`` and run on ``executor`` (default:
-    processes). ``planning_time_s`` covers only the work done in this call.
+    (``problem`` must be the complete or a reduced graph of exactly these passes and start;
+    its weights then price the cut). Otherwise the tour comes from ``solve_tour`` with
+    ``time_limit_s`` (in parts above ``dense_max_passes``). The re-solves of the pieces share
+    ``REOPTIMISE_SHARE * time_limit_s`` and run on ``executor`` (default: processes).
+    ``planning_time_s`` covers only the work done in this call.
     """
     check_inputs(passes, vehicles, time_limit_s)
     t0 = time.perf_counter()
@@ -69,34 +78,42 @@ def route_clustering(
         clock = now
 
     n = len(passes)
-    if problem is None:
-        problem = build_problem(passes, start_xy, turn_radius_m)
-        lap("graph")
-    if problem.n_vertices != 2 * n + 1:
+    if problem is not None and problem.n_vertices != 2 * n + 1:
         raise InvalidOption(
             f"the given problem has {problem.n_vertices} vertices, but {n} passes need {2 * n + 1}"
         )
-    weights = problem.weights
-    if tour is None:
-        solution = solve(problem, solver, time_limit_s=time_limit_s, seed=seed)
-        order = (np.asarray(solution.tour[1:], dtype=np.int64) - 1) // 2
-        lap("solve")
-    else:
-        order = np.array([s.pass_index for s in tour.steps], dtype=np.int64)
+    order, base_mode = _base_order(
+        passes, start_xy, turn_radius_m, problem, tour, solver, time_limit_s, seed, dense_max_passes
+    )
+    lap("solve")
     if sorted(order.tolist()) != list(range(n)):
         raise InvalidOption("the tour to split must visit every pass exactly once")
     coverage = np.array([p.length_m for p in passes])
-    _, base_transit = best_directions(weights, order)
-    split = split_tour(weights, order, coverage, vehicles)
+    legs: TourLegs = (
+        legs_from_weights(problem.weights, order)
+        if problem is not None
+        else dubins_legs(passes, order, start_xy, turn_radius_m)
+    )
+    _, base_transit = directions_along(legs)
+    split = split_legs(legs, order, coverage, vehicles)
     lap("split")
 
     routes = [
         GroupRoute(piece, rev, transit, "feasible")
         for piece, rev, transit in zip(split.pieces, split.reverse, split.transit_m, strict=True)
     ]
+    modes: tuple[str, ...] = ()
     if reoptimise and len(routes) > 1:
-        routes = _reoptimise(
-            routes, weights, start_xy, turn_radius_m, solver, time_limit_s, seed, executor
+        routes, modes = _reoptimise(
+            routes,
+            passes,
+            start_xy,
+            turn_radius_m,
+            solver,
+            time_limit_s,
+            seed,
+            executor,
+            dense_max_passes,
         )
         lap("reoptimise")
     plans = tuple(
@@ -110,20 +127,54 @@ def route_clustering(
         planning_time_s=time.perf_counter() - t0,
         timings_s=timings,
         base_tour_length_m=base_transit + float(coverage.sum()),
+        solve_modes=(base_mode, *modes),
     )
+
+
+def _base_order(
+    passes: list[Pass],
+    start_xy: tuple[float, float],
+    turn_radius_m: float,
+    problem: GtspProblem | None,
+    tour: Tour | None,
+    solver: str,
+    time_limit_s: float,
+    seed: int,
+    dense_max_passes: int,
+) -> tuple[np.ndarray, str]:
+    """The single tour's pass order, and how it was found ("given", "dense" or "parts")."""
+    if tour is not None:
+        return np.array([s.pass_index for s in tour.steps], dtype=np.int64), "given"
+    if problem is not None:
+        solution = solve(problem, solver, time_limit_s=time_limit_s, seed=seed)
+        return (np.asarray(solution.tour[1:], dtype=np.int64) - 1) // 2, "dense"
+    solved = solve_tour(
+        passes,
+        start_xy,
+        turn_radius_m,
+        solver=solver,
+        time_limit_s=time_limit_s,
+        seed=seed,
+        dense_max_passes=dense_max_passes,
+    )
+    return np.array([s.pass_index for s in solved.tour.steps], dtype=np.int64), solved.mode
 
 
 def _reoptimise(
     routes: list[GroupRoute],
-    weights: np.ndarray,
+    passes: list[Pass],
     start_xy: tuple[float, float],
     turn_radius_m: float,
     solver: str,
     time_limit_s: float,
     seed: int,
     executor: Executor | None,
-) -> list[GroupRoute]:
-    """Each piece with two or more passes solved again on its own; the shorter route wins."""
+    dense_max_passes: int,
+) -> tuple[list[GroupRoute], tuple[str, ...]]:
+    """Each piece with two or more passes solved again on its own; the shorter route wins.
+
+    Also returns how the re-solves ran ("dense" or "parts"), one word each, sorted.
+    """
     n = sum(len(r.pass_ids) for r in routes)
     budget = REOPTIMISE_SHARE * time_limit_s
     todo = [k for k, r in enumerate(routes) if len(r.pass_ids) > 1]
@@ -135,7 +186,8 @@ def _reoptimise(
             solver=solver,
             time_limit_s=time_share(budget, len(routes[k].pass_ids), n),
             seed=seed + 1 + k,
-            weights=sub_problem(weights, routes[k].pass_ids),
+            passes=tuple(passes[i] for i in routes[k].pass_ids),
+            dense_max_passes=dense_max_passes,
         )
         for k in todo
     ]
@@ -143,10 +195,10 @@ def _reoptimise(
         found = map_largest_first(
             executor or default_executor(), solve_group, jobs, lambda j: len(j.pass_ids)
         )
-    except SolverGaveUp:  # a reduced graph can leave a piece with no tour of its own
-        return routes
+    except SolverGaveUp:  # a piece with no tour of its own keeps the cut's order
+        return routes, ()
     out = list(routes)
     for k, again in zip(todo, found, strict=True):
         if again.transit_m < routes[k].transit_m:
             out[k] = again
-    return out
+    return out, tuple(sorted({r.mode for r in found}))

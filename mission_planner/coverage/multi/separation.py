@@ -19,7 +19,7 @@ import numpy as np
 from mission_planner.coverage.types import Arc, Path
 from mission_planner.errors import InvalidOption
 
-__all__ = ["Separation", "min_separation", "positions_along"]
+__all__ = ["Separation", "min_separation", "positions_along", "stagger_delays"]
 
 
 @dataclass(frozen=True)
@@ -61,6 +61,13 @@ def positions_along(path: Path, s_m: np.ndarray) -> np.ndarray:
     return np.column_stack([x, y])
 
 
+def stagger_delays(vehicles: int, stagger_s: float) -> list[float]:
+    """Start delays of a staggered launch: vehicle k (from 0) leaves k * ``stagger_s`` late."""
+    if not (math.isfinite(stagger_s) and stagger_s >= 0):
+        raise InvalidOption(f"--stagger-s must be a number of seconds >= 0, got {stagger_s}")
+    return [k * stagger_s for k in range(vehicles)]
+
+
 def min_separation(
     paths: Sequence[Path],
     speed_m_s: float,
@@ -69,7 +76,10 @@ def min_separation(
     ignore_within_m: float = 0.0,
     start_delays_s: Sequence[float] | None = None,
 ) -> Separation:
-    """Closest approach of any two vehicles driving ``paths`` at ``speed_m_s`` from t = 0."""
+    """Closest approach of any two vehicles driving ``paths`` at ``speed_m_s``.
+
+    Vehicle i leaves at ``start_delays_s[i]`` (default: all at t = 0; see ``stagger_delays``).
+    """
     if not (math.isfinite(speed_m_s) and speed_m_s > 0):
         raise InvalidOption(f"speed must be > 0 m/s, got {speed_m_s}")
     if not (math.isfinite(sample_dt_s) and sample_dt_s > 0):

@@ -12,7 +12,8 @@ arrival heading at the start can make a longer run come back more cheaply.
 Run costs arrive column by column: ``columns()`` yields, for j = 0..n-1, the array of costs
 of runs i..j for i = 0..j. For the tour split a column is the route start -> passes i..j ->
 start with every pass's direction chosen best (a Viterbi sweep run for all i at once), so the
-whole split takes O(n^2) numpy work and O(K n) memory.
+whole split takes O(n^2) numpy work and O(K n) memory. It reads only the tour's
+:class:`~.routes.TourLegs` (8n transit lengths), never a weight matrix.
 """
 
 from __future__ import annotations
@@ -23,10 +24,17 @@ from typing import Literal
 
 import numpy as np
 
-from mission_planner.coverage.multi.routes import best_directions, pass_vertices
+from mission_planner.coverage.multi.routes import TourLegs, directions_along, legs_from_weights
 from mission_planner.errors import InfeasiblePlan
 
-__all__ = ["TourSplit", "min_max_partition", "split_tour", "tour_run_columns"]
+__all__ = [
+    "TourSplit",
+    "legs_run_columns",
+    "min_max_partition",
+    "split_legs",
+    "split_tour",
+    "tour_run_columns",
+]
 
 Spread = Literal["total", "squares"]
 
@@ -111,19 +119,24 @@ def _least_longest(columns: Callable[[], Iterator[np.ndarray]], n: int, k_max: i
 def tour_run_columns(
     weights: np.ndarray, order: np.ndarray, coverage_m: np.ndarray
 ) -> Callable[[], Iterator[np.ndarray]]:
-    """Run costs of a tour's pieces: start -> passes order[i..j] -> start, best directions.
-
-    ``coverage_m[p]`` is pass p's length; a run's cost is its transit plus its coverage. For
-    each column j a Viterbi state per (piece start i, direction of pass j) is advanced by one
-    pass for every i at once.
-    """
+    """:func:`legs_run_columns` of a tour whose legs are read from a full weight matrix."""
     order = np.asarray(order, dtype=np.int64)
-    n = len(order)
-    v = pass_vertices(order)
-    leave = weights[0, v]  # (n, 2)
-    back = weights[v, 0]  # (n, 2)
-    step = weights[v[:-1, :, None], v[1:, None, :]]  # (n - 1, 2, 2)
-    cum = np.concatenate([[0.0], np.cumsum(np.asarray(coverage_m, dtype=float)[order])])
+    cov = np.asarray(coverage_m, dtype=float)[order]
+    return legs_run_columns(legs_from_weights(weights, order), cov)
+
+
+def legs_run_columns(
+    legs: TourLegs, coverage_in_order_m: np.ndarray
+) -> Callable[[], Iterator[np.ndarray]]:
+    """Run costs of a tour's pieces: start -> passes i..j -> start, best directions.
+
+    ``coverage_in_order_m[k]`` is the k-th pass's length; a run's cost is its transit plus its
+    coverage. For each column j a Viterbi state per (piece start i, direction of pass j) is
+    advanced by one pass for every i at once.
+    """
+    n = len(legs)
+    leave, back, step = legs.leave, legs.back, legs.step
+    cum = np.concatenate([[0.0], np.cumsum(np.asarray(coverage_in_order_m, dtype=float))])
 
     def columns() -> Iterator[np.ndarray]:
         state = np.empty((n, 2))
@@ -161,21 +174,30 @@ class TourSplit:
 def split_tour(
     weights: np.ndarray, order: np.ndarray | list[int], coverage_m: np.ndarray, vehicles: int
 ) -> TourSplit:
+    """:func:`split_legs` of a tour whose legs are read from a full weight matrix."""
+    order = np.asarray(order, dtype=np.int64)
+    return split_legs(legs_from_weights(weights, order), order, coverage_m, vehicles)
+
+
+def split_legs(
+    legs: TourLegs, order: np.ndarray | list[int], coverage_m: np.ndarray, vehicles: int
+) -> TourSplit:
     """The k-split of one tour with the least longest piece (exact over all cut points).
 
-    ``order`` is the tour's passes in driving order; directions are re-chosen per piece. Among
-    the cuts with the least longest piece, the one with the least total length is returned,
-    which may use fewer than ``vehicles`` pieces when more would not shorten the longest.
+    ``order`` is the tour's passes in driving order and ``legs`` its transits; directions are
+    re-chosen per piece. ``coverage_m[p]`` is pass p's length. Among the cuts with the least
+    longest piece, the one with the least total length is returned, which may use fewer than
+    ``vehicles`` pieces when more would not shorten the longest.
     """
     order = np.asarray(order, dtype=np.int64)
     cov = np.asarray(coverage_m, dtype=float)
     runs, _ = min_max_partition(
-        tour_run_columns(weights, order, cov), len(order), vehicles, spread="total"
+        legs_run_columns(legs, cov[order]), len(order), vehicles, spread="total"
     )
     pieces, reverse, transit, lengths = [], [], [], []
     for start, stop in runs:
         ids = order[start:stop]
-        down, t = best_directions(weights, ids)
+        down, t = directions_along(legs.piece(start, stop))
         pieces.append(tuple(int(p) for p in ids))
         reverse.append(tuple(bool(x) for x in down))
         transit.append(t)

@@ -1,0 +1,114 @@
+"""Boat plans that never leave the water (issue: shore margin, turns, shoreline, transits).
+
+``layout_boat`` replaces the plane's "decompose the whole lake" step: it shrinks the lake by
+the shore margin (:mod:`.water`), lays straight passes in the water left once a shoreline band
+is taken off (so every turn at a pass end fits), covers that band with shoreline passes
+(:mod:`.shoreline`), and gives the solver a transit model (:mod:`.transits`) that prices each
+transit the tour uses as a path that stays in the water. :mod:`.checks` measures the result.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+
+import numpy as np
+import shapely
+from shapely.geometry import LineString, MultiPolygon, Polygon
+
+from mission_planner.boat.checks import BoatChecks, boat_checks
+from mission_planner.boat.shoreline import (
+    inner_region,
+    pocket_passes,
+    ring_count,
+    shoreline_passes,
+)
+from mission_planner.boat.transits import CHECK_SPACING_M, WaterTransits
+from mission_planner.boat.water import UnreachableWater, Water, make_water
+from mission_planner.coverage.decomposition import MonotoneCell, decompose
+from mission_planner.coverage.passes import make_passes
+from mission_planner.coverage.types import Pass, Path
+from mission_planner.verify import path_lines
+
+__all__ = [
+    "DEFAULT_SHORE_MARGIN_M",
+    "BoatChecks",
+    "BoatLayout",
+    "UnreachableWater",
+    "Water",
+    "WaterTransits",
+    "boat_checks",
+    "layout_boat",
+]
+
+#: Default distance kept from the mapped shoreline: GPS error plus outline error.
+DEFAULT_SHORE_MARGIN_M = 5.0
+# Inner-region outline tolerance, as a fraction of the swath (far below the footprint).
+_SIMPLIFY_SWATHS = 0.01
+_QUAD_SEGS = 8
+
+
+@dataclass(frozen=True)
+class BoatLayout:
+    """The boat's water, its cells and passes (straight ones first, then shoreline ones)."""
+
+    water: Water = field(repr=False)
+    cells: list[MonotoneCell] = field(repr=False)
+    passes: list[Pass] = field(repr=False)
+    straight_passes: int
+    rings: int
+
+
+def layout_boat(
+    lake: Polygon | MultiPolygon,
+    swath_width_m: float,
+    turn_radius_m: float,
+    sweep_angle_rad: float,
+    shore_margin_m: float,
+    launch_xy: tuple[float, float] | None,
+) -> BoatLayout:
+    """Water, straight passes and shoreline passes of a boat plan (all in metres)."""
+    water = make_water(lake, shore_margin_m, turn_radius_m, swath_width_m, launch_xy)
+    rings = ring_count(swath_width_m, turn_radius_m, shore_margin_m)
+    inner = inner_region(water.working, swath_width_m, turn_radius_m, shore_margin_m)
+    inner = inner.simplify(_SIMPLIFY_SWATHS * swath_width_m)
+    parts = [g for g in shapely.get_parts(inner) if isinstance(g, Polygon) and g.area > 0]
+    cells = decompose(MultiPolygon(parts), sweep_angle_rad) if parts else []
+    straight = make_passes(cells, swath_width_m, sweep_angle_rad) if cells else []
+    shore = shoreline_passes(
+        water.working, swath_width_m, turn_radius_m, rings, shore_margin_m, len(straight)
+    )
+    covered = _strips(straight + shore, swath_width_m)
+    pockets = pocket_passes(
+        water.working,
+        water.reachable_lake,
+        covered,
+        swath_width_m,
+        turn_radius_m,
+        shore_margin_m,
+        len(straight) + len(shore),
+    )
+    curved = _inside_safe_water(shore + pockets, water, len(straight))
+    return BoatLayout(water, cells, straight + curved, len(straight), rings)
+
+
+def _inside_safe_water(passes: list[Pass], water: Water, first_index: int) -> list[Pass]:
+    """The curved passes whose every metre lies in safe water, renumbered from ``first_index``.
+
+    Corner merging in the fillets can push a ring a little outwards; a piece that then touches
+    the margin is left out (its strip is small) rather than driven.
+    """
+    kept = [
+        p
+        for p in passes
+        if water.inside(np.concatenate(Path(p.route).sample(CHECK_SPACING_M))[:, :2]).all()
+    ]
+    return [dataclasses.replace(p, index=first_index + i) for i, p in enumerate(kept)]
+
+
+def _strips(passes: list[Pass], swath_width_m: float) -> Polygon | MultiPolygon:
+    """What the passes cover (their centre lines buffered by half a swath)."""
+    lines = [
+        LineString([p.a, p.b]) if p.route is None else path_lines(Path(p.route)) for p in passes
+    ]
+    return shapely.union_all(lines).buffer(swath_width_m / 2, _QUAD_SEGS)

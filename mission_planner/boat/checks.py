@@ -1,0 +1,80 @@
+"""The figures printed with every boat plan, computed from the path and the lake alone.
+
+Nothing here trusts the planner: the path is sampled every metre and each sample is tested
+against safe water (the lake less the shore margin) and measured to the real shoreline.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from shapely.geometry import MultiPolygon, Polygon
+from shapely.geometry.base import BaseGeometry
+
+from mission_planner.boat.water import Water
+from mission_planner.coverage.types import Path
+
+__all__ = ["BoatChecks", "boat_checks", "shore_distances"]
+
+#: Samples along the path for the inside-safe-water test (metres).
+INSIDE_SPACING_M = 1.0
+#: Samples for the distance to shore (metres): the distance changes by at most this between two.
+DISTANCE_SPACING_M = 5.0
+
+
+@dataclass(frozen=True)
+class BoatChecks:
+    """Independent safety and coverage figures of a boat plan."""
+
+    inside_safe_fraction: float
+    first_outside_xy: tuple[float, float] | None
+    min_shore_distance_m: float
+    reachable_coverage: float
+    unreachable_area_m2: float
+
+    def as_summary(self) -> dict[str, float | list[float] | None]:
+        return {
+            "inside_safe_water_fraction": self.inside_safe_fraction,
+            "first_outside_safe_water_xy": (
+                None if self.first_outside_xy is None else list(self.first_outside_xy)
+            ),
+            "min_shore_distance_m": self.min_shore_distance_m,
+            "reachable_coverage_fraction": self.reachable_coverage,
+            "unreachable_area_m2": self.unreachable_area_m2,
+        }
+
+
+def boat_checks(water: Water, paths: tuple[Path, ...], missed: BaseGeometry) -> BoatChecks:
+    """Share of path samples in safe water, closest approach to shore, reachable coverage.
+
+    ``missed`` is the part of the lake the plan's verification found uncovered.
+    """
+    dense = np.concatenate([line[:, :2] for p in paths for line in p.sample(INSIDE_SPACING_M)])
+    inside = water.inside(dense)
+    outside = np.flatnonzero(~inside)
+    first = (
+        None if len(outside) == 0 else (float(dense[outside[0], 0]), float(dense[outside[0], 1]))
+    )
+    sparse = np.concatenate([line[:, :2] for p in paths for line in p.sample(DISTANCE_SPACING_M)])
+    reachable = water.reachable_lake
+    missed_here = shapely.intersection(missed, reachable).area
+    return BoatChecks(
+        inside_safe_fraction=float(inside.mean()),
+        first_outside_xy=first,
+        min_shore_distance_m=float(shore_distances(water.lake, sparse).min()),
+        reachable_coverage=1.0 - missed_here / reachable.area if reachable.area > 0 else 0.0,
+        unreachable_area_m2=float(sum(u.area_m2 for u in water.unreachable)),
+    )
+
+
+def shore_distances(lake: Polygon | MultiPolygon, xy: np.ndarray) -> np.ndarray:
+    """Distance from every point (n, 2) to the nearest shoreline edge (indexed, not n x edges)."""
+    rings = shapely.get_rings(shapely.get_parts(lake))
+    coords, ring_index = shapely.get_coordinates(rings, return_index=True)
+    same_ring = ring_index[1:] == ring_index[:-1]
+    edges = shapely.linestrings(np.stack([coords[:-1][same_ring], coords[1:][same_ring]], axis=1))
+    tree = shapely.STRtree(edges)
+    _, dist = tree.query_nearest(shapely.points(xy), return_distance=True, all_matches=False)
+    return np.asarray(dist)

@@ -1,0 +1,133 @@
+"""Transits that stay in the water: a Dubins word if one does, else a routed path around land.
+
+``WaterTransits.path(a, b)`` is what the boat drives from pose ``a`` to pose ``b``:
+1. the shortest of the Dubins words that stays inside safe water (the turn at a pass end
+   usually does; an alternate word often does when the shortest swings onto the shore);
+2. otherwise the shortest water path between the two points (a funnel through the
+   triangulated routing water, which keeps a turning clearance from the shore), its corners
+   rounded to the turn radius, joined to the two poses by Dubins connectors; the connectors'
+   landing points along the first and last legs are tried at a few distances, the first
+   safe one taken.
+Every answer is checked by sampling against safe water; a transit with no safe answer gets an
+infinite length (the tour must then avoid it). Answers are cached: the tour solver asks again.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from shapely.geometry import Point
+
+from mission_planner.boat.fillet import fillet_polyline
+from mission_planner.boat.navmesh import NavMesh
+from mission_planner.boat.water import Water, inside_point
+from mission_planner.coverage.dubins import dubins_path, dubins_paths
+from mission_planner.coverage.types import TRANSIT, Path, Pose, Segment
+
+__all__ = ["CHECK_SPACING_M", "WaterTransits"]
+
+#: Transits are checked against safe water every this many metres.
+CHECK_SPACING_M = 1.0
+# Spacing of the first, quick rejection pass of a safety check (metres).
+_COARSE_SPACING_M = 10.0
+# Where the connectors land on the first and last legs of a routed path, in turn radii from
+# the leg's end, in the order tried (the first safe one is taken: they differ by a few radii).
+_LANDINGS = ((2, 2), (1, 1), (4, 4), (2, 1), (1, 2), (0.5, 0.5), (4, 2), (2, 4), (8, 8))
+
+
+class WaterTransits:
+    """Safe transits between poses in one boat's water, cached, with counts of what was done."""
+
+    def __init__(self, water: Water, turn_radius_m: float) -> None:
+        self.water = water
+        self.turn_radius_m = turn_radius_m
+        self.mesh = NavMesh(water.routing)
+        self._cache: dict[tuple[float, ...], tuple[float, tuple[Segment, ...]]] = {}
+        self.routed = 0  # transits that had to go around land
+        self.failed = 0  # transits with no safe path found
+
+    @property
+    def slack_m(self) -> float:
+        """A transit turns at most about a full circle at each end beyond the water distance."""
+        return 4 * math.pi * self.turn_radius_m
+
+    def length(self, a: Pose, b: Pose) -> float:
+        """Length of the safe transit from ``a`` to ``b`` (inf if none was found)."""
+        return self._answer(a, b)[0]
+
+    def path(self, a: Pose, b: Pose) -> tuple[Segment, ...]:
+        """The safe transit (the plain Dubins path if none was found: the checks will say)."""
+        length, segments = self._answer(a, b)
+        return segments if math.isfinite(length) else dubins_path(a, b, self.turn_radius_m)
+
+    def is_safe(self, segments: tuple[Segment, ...]) -> bool:
+        """Every sampled point of the segments lies in safe water.
+
+        A coarse pass first: most unsafe candidates cross land by far more than its spacing.
+        """
+        if not segments:
+            return True
+        path = Path(segments)
+        for spacing in (_COARSE_SPACING_M, CHECK_SPACING_M):
+            points = np.concatenate(path.sample(spacing))
+            if not self.water.inside(points[:, :2]).all():
+                return False
+        return True
+
+    def _answer(self, a: Pose, b: Pose) -> tuple[float, tuple[Segment, ...]]:
+        key = (a.x_m, a.y_m, a.heading_rad, b.x_m, b.y_m, b.heading_rad)
+        found = self._cache.get(key)
+        if found is None:
+            found = self._solve(a, b)
+            self._cache[key] = found
+        return found
+
+    def _solve(self, a: Pose, b: Pose) -> tuple[float, tuple[Segment, ...]]:
+        for length, segments in dubins_paths(a, b, self.turn_radius_m):
+            if self.is_safe(segments):
+                return length, segments
+        routed = self._routed(a, b)
+        if routed is None:
+            self.failed += 1
+            return math.inf, ()
+        self.routed += 1
+        return sum(s.length_m for s in routed), routed
+
+    def _routed(self, a: Pose, b: Pose) -> tuple[Segment, ...] | None:
+        """The shortest safe candidate among routed paths with different connector landings."""
+        route = self.mesh.shortest_path(self._into_routing(a), self._into_routing(b))
+        if route is None:
+            return None
+        r = self.turn_radius_m
+        first = np.hypot(*(route[1] - route[0]))
+        last = np.hypot(*(route[-1] - route[-2]))
+        for land_a, land_b in _LANDINGS:
+            s_a, s_b = min(land_a * r, first / 2), min(land_b * r, last / 2)
+            if len(route) == 2 and s_a + s_b > first:
+                continue
+            candidate = self._through(a, b, route, s_a, s_b)
+            if self.is_safe(candidate):
+                return candidate
+        return None
+
+    def _through(
+        self, a: Pose, b: Pose, route: np.ndarray, s_a: float, s_b: float
+    ) -> tuple[Segment, ...]:
+        r = self.turn_radius_m
+        u0 = (route[1] - route[0]) / np.hypot(*(route[1] - route[0]))
+        u1 = (route[-1] - route[-2]) / np.hypot(*(route[-1] - route[-2]))
+        inner = np.vstack([route[0] + s_a * u0, route[1:-1], route[-1] - s_b * u1])
+        middle = fillet_polyline(inner, r, TRANSIT)
+        if not middle:
+            return dubins_path(a, b, r)
+        head = dubins_path(a, middle[0].start, r)
+        tail = dubins_path(middle[-1].end, b, r)
+        return head + middle + tail
+
+    def _into_routing(self, pose: Pose) -> tuple[float, float]:
+        """The pose's position, or the nearest routing-water point if it lies outside."""
+        xy = (pose.x_m, pose.y_m)
+        if self.mesh.locate(xy) is not None:
+            return xy
+        return inside_point(self.water.routing, Point(xy))

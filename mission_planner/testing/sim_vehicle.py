@@ -1,0 +1,526 @@
+"""A simulated ArduPilot boat or plane that flies a mission the way the autopilot does.
+
+Kinematics: constant speed through the water or air, a turn rate bounded by speed / minimum
+turning radius and reached through a first-order lag (steering or roll takes time), and a
+steady current or wind added to the velocity. A boat holds its commanded *ground* speed
+(ArduRover's speed controller uses GPS speed; DO_CHANGE_SPEED type 1), a plane its airspeed.
+
+Guidance follows ArduPilot closely enough to matter for coverage:
+
+* mission items run as AP_Mission runs them: NAV commands in order, the DO commands after a
+  NAV command once it completes (DO_CHANGE_SPEED sets the speed; markers do nothing);
+* a waypoint is reached inside its acceptance radius or once the vehicle has crossed the line
+  through it square to the leg (``location_passed_point``): boats use WP_RADIUS, planes the
+  item's own radius (param2) or ``turn_distance(WP_RADIUS, next turn)`` (``Plane::verify_nav_wp``);
+* the leg from the previous target to the next is tracked with the L1 controller
+  (``AP_L1_Control::update_waypoint``: L1 = damping * period * ground speed / pi, capture angle
+  limited to 45 degrees, lateral acceleration 4 damping² V² / L1 sin(Nu), fly-to-A behind the
+  leg, fly-to-B well past it); the first leg after a plane's takeoff is flown without
+  cross-track, as ArduPlane does;
+* NAV_TAKEOFF climbs straight ahead (plane), RTL goes home, NAV_LAND flies to the landing point
+  and ends the flight, NAV_LOITER_UNLIM ends it on arrival (ArduPilot would circle there).
+
+Approximate: no airframe or hull dynamics beyond the lag, no L1 integrator (it trims sensor
+bias, absent here), no S-curves (ArduRover 4.2+ plans waypoint corners with S-curves instead of
+L1; the corner cut is of the same size), altitude is a rate-limited value only.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from mission_planner.errors import InvalidOption
+from mission_planner.flown.legs import LegErrors, is_nav, mission_geometry
+from mission_planner.flown.track import FlownTrack
+from mission_planner.mission.mavlink_enums import MavCmd
+from mission_planner.mission.profiles import get_profile
+from mission_planner.mission.types import Mission, MissionItem
+
+__all__ = ["SimParams", "SimResult", "SimVehicle", "simulate"]
+
+ToXY = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
+
+# Per vehicle: (L1 period s, turn-rate lag s). Plane: AP_L1_Control's default period; a boat's
+# steering answers faster and Rover tunes run a shorter period.
+_GUIDANCE = {"boat": (8.0, 0.5), "plane": (17.0, 1.0)}
+_WAYPOINT_LIKE = frozenset(
+    {
+        MavCmd.NAV_WAYPOINT,
+        MavCmd.NAV_SPLINE_WAYPOINT,  # flown as a straight leg here
+        MavCmd.NAV_LOITER_TURNS,  # the loiter itself is not simulated
+        MavCmd.NAV_LOITER_TIME,
+        MavCmd.NAV_LOITER_TO_ALT,
+        MavCmd.NAV_CONTINUE_AND_CHANGE_ALT,
+    }
+)
+
+
+@dataclass(frozen=True)
+class SimParams:
+    """How the simulated vehicle behaves (SI units; headings inside are CCW from east).
+
+    ``speed_m_s`` forces one speed (the mission's DO_CHANGE_SPEED is then ignored);
+    otherwise the vehicle starts at ``cruise_speed_m_s`` and follows DO_CHANGE_SPEED.
+    ``current_m_s`` is the velocity (east, north) of the water for a boat, the air for a plane.
+    ``dt_s`` None picks a step of about a metre (less on tight turns). ``time_limit_s`` None
+    allows four times the mission's length at cruise speed, plus ten minutes.
+    """
+
+    vehicle: str
+    turn_radius_m: float
+    wp_radius_m: float
+    cruise_speed_m_s: float
+    speed_m_s: float | None = None
+    current_m_s: tuple[float, float] = (0.0, 0.0)
+    l1_period_s: float = 17.0
+    l1_damping: float = 0.75
+    turn_lag_s: float = 1.0
+    climb_rate_m_s: float = 5.0
+    dt_s: float | None = None
+    time_limit_s: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.vehicle not in _GUIDANCE:
+            raise InvalidOption(
+                f"unknown vehicle {self.vehicle!r} for the simulator; choose one of "
+                f"{', '.join(sorted(_GUIDANCE))}"
+            )
+        positive = {
+            "turn radius": self.turn_radius_m,
+            "WP_RADIUS": self.wp_radius_m,
+            "cruise speed": self.cruise_speed_m_s,
+            "L1 period": self.l1_period_s,
+            "L1 damping": self.l1_damping,
+            "climb rate": self.climb_rate_m_s,
+        }
+        if self.speed_m_s is not None:
+            positive["speed"] = self.speed_m_s
+        if self.dt_s is not None:
+            positive["time step"] = self.dt_s
+        if self.time_limit_s is not None:
+            positive["time limit"] = self.time_limit_s
+        for name, value in positive.items():
+            if not (math.isfinite(value) and value > 0):
+                raise InvalidOption(f"simulated {name} must be > 0, got {value}")
+        if not (math.isfinite(self.turn_lag_s) and self.turn_lag_s >= 0):
+            raise InvalidOption(f"turn lag must be >= 0 s, got {self.turn_lag_s}")
+        if len(self.current_m_s) != 2 or not all(math.isfinite(v) for v in self.current_m_s):
+            raise InvalidOption(f"current/wind must be two finite numbers, got {self.current_m_s}")
+
+    @classmethod
+    def for_vehicle(cls, vehicle: str, **overrides: object) -> SimParams:
+        """Defaults of the named vehicle profile (speed, turning radius, acceptance radius)
+        and its guidance constants, with ``overrides`` (None values are ignored)."""
+        profile = get_profile(vehicle)
+        if vehicle not in _GUIDANCE:
+            raise InvalidOption(f"the simulator flies boats and planes, not {vehicle!r}")
+        period, lag = _GUIDANCE[vehicle]
+        base = cls(
+            vehicle=vehicle,
+            turn_radius_m=profile.turn_radius_m,
+            wp_radius_m=profile.acceptance_radius_m,
+            cruise_speed_m_s=profile.speed_m_s,
+            l1_period_s=period,
+            turn_lag_s=lag,
+        )
+        return replace(base, **{k: v for k, v in overrides.items() if v is not None})
+
+    def step_s(self) -> float:
+        """The integration step: about a metre, a twentieth of the turning radius, a quarter
+        of the L1 distance, whichever is least, at the fastest speed in play."""
+        if self.dt_s is not None:
+            return self.dt_s
+        speed = self.speed_m_s or self.cruise_speed_m_s
+        speed += math.hypot(*self.current_m_s)
+        l1 = self.l1_damping * self.l1_period_s * speed / math.pi
+        step_m = min(1.0, 0.05 * self.turn_radius_m, 0.25 * l1)
+        return min(0.5, max(0.02, step_m / speed))
+
+
+@dataclass
+class _Nav:
+    """The NAV command being flown."""
+
+    kind: str  # "goto", "takeoff", "land", "loiter", "hold"
+    seq: int
+    target: tuple[float, float] = (0.0, 0.0)
+    origin: tuple[float, float] = (0.0, 0.0)
+    crosstrack: bool = True
+    acceptance_m: float = 0.0
+    alt_m: float = 0.0
+    hold_s: float = 0.0
+
+
+@dataclass(frozen=True, eq=False)
+class SimResult:
+    """A simulated flight: the track (every step), how it ended, and per-leg cross-track."""
+
+    track: FlownTrack
+    leg_errors: LegErrors
+    notes: tuple[str, ...] = field(default=())
+
+    @property
+    def time_s(self) -> float:
+        """Time to complete (or to the time limit)."""
+        return self.track.duration_s
+
+    @property
+    def completed(self) -> bool:
+        return self.track.completed
+
+
+class SimVehicle:
+    """The vehicle and its mission executor, stepped in simulated time.
+
+    ``step(dt)`` advances by ``dt`` seconds; ``events`` collects ("reached", seq) as NAV
+    items complete (what MISSION_ITEM_REACHED reports) in order. ``seq`` is the current NAV
+    item (MISSION_CURRENT). Positions are metres in the frame of ``to_xy``.
+    """
+
+    def __init__(
+        self,
+        mission: Mission,
+        params: SimParams,
+        to_xy: ToXY,
+        *,
+        start_xy: tuple[float, float] | None = None,
+        start_heading_rad: float | None = None,
+        start_alt_m: float = 0.0,
+    ) -> None:
+        if any(it.command == MavCmd.DO_JUMP for it in mission.items):
+            raise InvalidOption("the simulator does not follow DO_JUMP; fly missions without it")
+        self.params = params
+        self.items: tuple[MissionItem, ...] = mission.items
+        lon = np.array([it.y for it in self.items], dtype=float)
+        lat = np.array([it.x for it in self.items], dtype=float)
+        xs, ys = to_xy(lon, lat)
+        self._xy = [
+            (float(a), float(b)) for a, b in zip(np.asarray(xs), np.asarray(ys), strict=True)
+        ]
+        self.home = self._xy[0]
+        self.x, self.y = start_xy if start_xy is not None else self.home
+        self.z = start_alt_m
+        self.t = 0.0
+        self.rate = 0.0
+        self.speed_cmd = params.speed_m_s or params.cruise_speed_m_s
+        self.vx = self.vy = 0.0
+        self.seq = 0
+        self.done = False
+        self.completed = False
+        self.end_reason = ""
+        self.events: list[tuple[str, int]] = []
+        self.notes: list[str] = []
+        self._last_target: tuple[float, float] | None = None
+        self._no_crosstrack_next = False
+        self._nav: _Nav | None = None
+        first = self._first_target(1)
+        if start_heading_rad is not None:
+            self.heading = start_heading_rad
+        elif first is not None and math.hypot(first[0] - self.x, first[1] - self.y) > 1e-6:
+            self.heading = math.atan2(first[1] - self.y, first[0] - self.x)
+        else:
+            self.heading = 0.0
+        self._start_from(1)
+
+    # ------------------------------------------------------------------ mission executor
+
+    def _position(self, item: MissionItem) -> tuple[float, float] | None:
+        if item.command == MavCmd.NAV_RETURN_TO_LAUNCH:
+            return self.home
+        if item.is_global and (item.x != 0.0 or item.y != 0.0):
+            return self._xy[item.seq]
+        return None
+
+    def _first_target(self, start: int) -> tuple[float, float] | None:
+        for it in self.items[start:]:
+            if is_nav(it) and it.command != MavCmd.NAV_TAKEOFF:
+                pos = self._position(it)
+                if pos is not None:
+                    return pos
+        return None
+
+    def _start_from(self, index: int) -> None:
+        """Run DO commands from ``index`` up to the next NAV command, and start that one."""
+        for it in self.items[index:]:
+            if not is_nav(it):
+                self._do(it)
+                continue
+            if self._start_nav(it):
+                return
+        self._finish("mission complete", completed=True)
+
+    def _do(self, item: MissionItem) -> None:
+        if (
+            item.command == MavCmd.DO_CHANGE_SPEED
+            and item.param2 > 0
+            and self.params.speed_m_s is None
+        ):
+            self.speed_cmd = item.param2
+
+    def _start_nav(self, item: MissionItem) -> bool:
+        """Set up a NAV command; False if it completes at once (nothing to fly)."""
+        p = self.params
+        here = (self.x, self.y)
+        self.seq = item.seq
+        cmd = item.command
+        if cmd == MavCmd.NAV_TAKEOFF:
+            if p.vehicle != "plane":
+                self.notes.append(f"item {item.seq}: NAV_TAKEOFF skipped (boats do not take off)")
+                return False
+            self._nav = _Nav("takeoff", item.seq, alt_m=item.z)
+            return True
+        target = self._position(item)
+        if cmd == MavCmd.NAV_LAND and p.vehicle == "plane":
+            kind = "land"
+        elif cmd == MavCmd.NAV_LOITER_UNLIM:
+            kind = "loiter"
+        elif cmd in _WAYPOINT_LIKE or cmd in (MavCmd.NAV_RETURN_TO_LAUNCH, MavCmd.NAV_LAND):
+            kind = "goto"
+        else:
+            self.notes.append(f"item {item.seq}: NAV command {cmd} is not simulated; skipped")
+            return False
+        if target is None:
+            target = here  # ArduPilot: a waypoint without a location is "here"
+        crosstrack = not self._no_crosstrack_next  # first leg: the line from the start point
+        self._no_crosstrack_next = False
+        origin = self._last_target if self._last_target is not None else here
+        alt = 0.0 if kind == "land" else (item.z if p.vehicle == "plane" else 0.0)
+        if cmd == MavCmd.NAV_RETURN_TO_LAUNCH and p.vehicle == "plane":
+            alt = self.z
+        nav = _Nav(kind, item.seq, target, origin, crosstrack, alt_m=alt)
+        nav.acceptance_m = self._acceptance(item, nav)
+        if cmd == MavCmd.NAV_WAYPOINT and p.vehicle == "boat":
+            nav.hold_s = max(0.0, float(int(item.param1)))
+        self._nav = nav
+        return True
+
+    def _acceptance(self, item: MissionItem, nav: _Nav) -> float:
+        """Distance at which ArduPilot counts this target reached."""
+        p = self.params
+        if p.vehicle == "boat":
+            return p.wp_radius_m
+        if nav.kind in ("loiter",) or item.command == MavCmd.NAV_RETURN_TO_LAUNCH:
+            return max(p.wp_radius_m, p.turn_radius_m)
+        own = int(item.param2) & 0xFF if item.command == MavCmd.NAV_WAYPOINT else 0
+        if own > 0:
+            return float(own)
+        speed = self.speed_cmd
+        l1 = p.l1_damping * p.l1_period_s * speed / math.pi
+        turn = self._next_turn_deg(item.seq, nav)
+        return min(p.wp_radius_m, l1) * min(abs(turn), 90.0) / 90.0
+
+    def _next_turn_deg(self, seq: int, nav: _Nav) -> float:
+        nxt = None
+        for it in self.items[seq + 1 :]:
+            if is_nav(it):
+                nxt = self._position(it)
+                break
+        if nxt is None:
+            return 90.0
+        a = math.atan2(nav.target[1] - nav.origin[1], nav.target[0] - nav.origin[0])
+        b = math.atan2(nxt[1] - nav.target[1], nxt[0] - nav.target[0])
+        return math.degrees(abs(_wrap(b - a)))
+
+    def _complete(self, nav: _Nav) -> None:
+        self.events.append(("reached", nav.seq))
+        if nav.kind == "takeoff":
+            self._last_target = (self.x, self.y)
+            self._no_crosstrack_next = True
+        else:
+            self._last_target = nav.target
+        self._nav = None
+        self._start_from(nav.seq + 1)
+
+    def _finish(self, reason: str, *, completed: bool) -> None:
+        self.done = True
+        self.completed = completed
+        self.end_reason = reason
+        self._nav = None
+        self.vx = self.vy = 0.0
+
+    def stop(self, reason: str) -> None:
+        """End the flight from outside (time limit, disarm)."""
+        if not self.done:
+            self._finish(reason, completed=False)
+
+    # ------------------------------------------------------------------ dynamics
+
+    def step(self, dt: float) -> None:
+        """Advance ``dt`` seconds."""
+        self.t += dt
+        nav = self._nav
+        if self.done or nav is None:
+            return
+        p = self.params
+        if nav.kind == "hold":
+            nav.hold_s -= dt
+            if nav.hold_s <= 0:
+                self._complete(nav)
+            return
+        wx, wy = p.current_m_s
+        h = self.heading
+        ch, sh = math.cos(h), math.sin(h)
+        if p.vehicle == "boat":
+            # Through-water speed that gives the commanded ground speed along the heading.
+            along = ch * wx + sh * wy
+            disc = along * along - (wx * wx + wy * wy) + self.speed_cmd * self.speed_cmd
+            v = -along + math.sqrt(disc) if disc > 0 else self.speed_cmd + math.hypot(wx, wy)
+            v = min(max(v, 0.05), self.speed_cmd + math.hypot(wx, wy))
+        else:
+            v = self.speed_cmd
+        gx, gy = v * ch + wx, v * sh + wy
+        gs = math.hypot(gx, gy)
+        if gs < 0.1:
+            gx, gy, gs = 0.1 * ch, 0.1 * sh, 0.1
+        rate_cmd = 0.0 if nav.kind == "takeoff" else self._l1_rate(nav, gx, gy, gs, v)
+        limit = v / p.turn_radius_m
+        rate_cmd = max(-limit, min(limit, rate_cmd))
+        if p.turn_lag_s > 0:
+            self.rate += (rate_cmd - self.rate) * (1.0 - math.exp(-dt / p.turn_lag_s))
+        else:
+            self.rate = rate_cmd
+        mid = h + 0.5 * self.rate * dt
+        self.vx = v * math.cos(mid) + wx
+        self.vy = v * math.sin(mid) + wy
+        self.x += self.vx * dt
+        self.y += self.vy * dt
+        self.heading = _wrap(h + self.rate * dt)
+        climb = p.climb_rate_m_s * dt
+        self.z += max(-climb, min(climb, nav.alt_m - self.z))
+        if nav.kind == "takeoff":
+            if self.z >= nav.alt_m - 0.01:
+                self._complete(nav)
+            return
+        if self._arrived(nav):
+            if nav.kind == "land":
+                self.events.append(("landed", nav.seq))
+                self.z = 0.0
+                self._finish("landed", completed=True)
+            elif nav.kind == "loiter":
+                self._finish(f"holding at item {nav.seq} (unlimited loiter)", completed=True)
+            elif nav.hold_s > 0:
+                nav.kind = "hold"
+                self.vx = self.vy = 0.0
+            else:
+                self._complete(nav)
+
+    def _arrived(self, nav: _Nav) -> bool:
+        tx, ty = nav.target
+        dx, dy = tx - self.x, ty - self.y
+        if dx * dx + dy * dy <= nav.acceptance_m * nav.acceptance_m:
+            return True
+        ox, oy = nav.origin
+        ax, ay = tx - ox, ty - oy
+        leg2 = ax * ax + ay * ay
+        if leg2 < 0.001:
+            return True  # Location::line_path_proportion: points this close count as passed
+        # Past the line through the target square to the leg.
+        return (self.x - ox) * ax + (self.y - oy) * ay >= leg2
+
+    def _l1_rate(self, nav: _Nav, gx: float, gy: float, gs: float, v: float) -> float:
+        """Turn rate the L1 controller asks for (rad/s, + counter-clockwise)."""
+        p = self.params
+        l1 = max(p.l1_damping * p.l1_period_s * gs / math.pi, 0.1)
+        px, py = self.x, self.y
+        tx, ty = nav.target
+        ox, oy = nav.origin if nav.crosstrack else (px, py)
+        abx, aby = tx - ox, ty - oy
+        ab_len = math.hypot(abx, aby)
+        if ab_len < 1e-6:
+            abx, aby = tx - px, ty - py
+            ab_len = math.hypot(abx, aby)
+            if ab_len < 1e-6:
+                abx, aby, ab_len = gx, gy, gs
+        ux, uy = abx / ab_len, aby / ab_len
+        ax, ay = px - ox, py - oy
+        dist_a = math.hypot(ax, ay)
+        along = ax * ux + ay * uy
+        if dist_a > l1 and along / max(dist_a, 1.0) < -0.7071:
+            nu = math.atan2(gx * (-ay) - gy * (-ax), gx * (-ax) + gy * (-ay))  # fly to A
+        elif along > ab_len + 3.0 * gs:
+            bx, by = tx - px, ty - py
+            nu = math.atan2(gx * by - gy * bx, gx * bx + gy * by)  # well past B: fly to B
+        else:
+            nu2 = math.atan2(gx * uy - gy * ux, gx * ux + gy * uy)
+            xtrack = ux * ay - uy * ax  # + left of the leg
+            sine_nu1 = max(-0.7071, min(0.7071, xtrack / l1))
+            nu = nu2 - math.asin(sine_nu1)
+        nu = max(-1.5708, min(1.5708, nu))
+        k_l1 = 4.0 * p.l1_damping * p.l1_damping
+        lat_acc = k_l1 * gs * gs / l1 * math.sin(nu)
+        return lat_acc / max(v, 0.1)
+
+
+def _wrap(a: float) -> float:
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def simulate(
+    mission: Mission,
+    params: SimParams,
+    to_xy: ToXY,
+    *,
+    record_every_s: float | None = None,
+) -> SimResult:
+    """Fly ``mission`` with the simulated vehicle, from home, until it ends or times out.
+
+    The track keeps every step (or one sample per ``record_every_s``). Positions are metres in
+    the frame of ``to_xy`` (lon, lat -> x, y), e.g. the lake's ``Area.from_lonlat_xy``.
+    """
+    vehicle = SimVehicle(mission, params, to_xy)
+    dt = params.step_s()
+    limit = params.time_limit_s
+    if limit is None:
+        speed = params.speed_m_s or params.cruise_speed_m_s
+        limit = 4.0 * _mission_length_m(vehicle) / speed + 600.0
+    every = record_every_s or 0.0
+    t_rec, x_rec, y_rec, h_rec, s_rec, z_rec = [], [], [], [], [], []
+    next_rec = 0.0
+
+    def record() -> None:
+        t_rec.append(vehicle.t)
+        x_rec.append(vehicle.x)
+        y_rec.append(vehicle.y)
+        h_rec.append(vehicle.heading)
+        s_rec.append(vehicle.seq)
+        z_rec.append(vehicle.z)
+
+    record()
+    while not vehicle.done:
+        if vehicle.t >= limit:
+            vehicle.stop(f"time limit of {limit:.0f} s reached")
+            break
+        vehicle.step(dt)
+        if vehicle.t >= next_rec or vehicle.done:
+            record()
+            next_rec = vehicle.t + every
+    track = FlownTrack(
+        t_s=np.array(t_rec),
+        x_m=np.array(x_rec),
+        y_m=np.array(y_rec),
+        heading_rad=np.array(h_rec),
+        seq=np.array(s_rec),
+        alt_m=np.array(z_rec),
+        completed=vehicle.completed,
+        end_reason=vehicle.end_reason,
+        reached=tuple(s for kind, s in vehicle.events if kind == "reached"),
+    )
+    geometry = mission_geometry(mission, to_xy, require_passes=False)
+    _, legs = geometry.cross_track(track)
+    return SimResult(track=track, leg_errors=legs, notes=tuple(vehicle.notes))
+
+
+def _mission_length_m(vehicle: SimVehicle) -> float:
+    """Length of the mission's legs from home (metres), to size the default time limit."""
+    total, last = 0.0, vehicle.home
+    for it in vehicle.items[1:]:
+        if is_nav(it):
+            pos = vehicle._position(it)
+            if pos is not None:
+                total += math.hypot(pos[0] - last[0], pos[1] - last[1])
+                last = pos
+    return max(total, 1.0)

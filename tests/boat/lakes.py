@@ -1,0 +1,29 @@
+"""Synthetic lakes drawn in metres and placed near Columbia SC, for boat tests."""
+
+from __future__ import annotations
+
+import math
+
+import shapely
+from shapely.geometry import MultiPolygon, Polygon
+
+from mission_planner.geo import Area
+
+LON0, LAT0 = -81.2, 34.05
+
+
+def area_from_metres(polygon: Polygon | MultiPolygon) -> Area:
+    """The polygon (metres east/north of a point near Columbia SC) as a projected Area."""
+    k_lon = 111_320.0 * math.cos(math.radians(LAT0))
+
+    def to_lonlat(xy):
+        return [(LON0 + x / k_lon, LAT0 + y / 110_574.0) for x, y in xy]
+
+    parts = shapely.get_parts(polygon)
+    lonlat = MultiPolygon(
+        [
+            Polygon(to_lonlat(p.exterior.coords), [to_lonlat(r.coords) for r in p.interiors])
+            for p in parts
+        ]
+    )
+    return Area.from_lonlat(lonlat)

@@ -1,0 +1,116 @@
+"""The boat package's pieces: fillets, the navmesh's shortest paths, water, shoreline rings."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import shapely
+from shapely.geometry import LineString, Point, Polygon, box
+
+from mission_planner.boat.fillet import fillet_polyline
+from mission_planner.boat.navmesh import NavMesh
+from mission_planner.boat.shoreline import ring_count, shoreline_passes, split_route
+from mission_planner.boat.water import make_water
+from mission_planner.coverage.types import COVERAGE, TRANSIT, Arc, Path
+from mission_planner.testing.checks import check_path
+
+
+def test_fillet_rounds_every_corner_with_the_turn_radius_and_joins_exactly():
+    zigzag = np.array([[0, 0], [100, 0], [100, 100], [200, 100], [200, 0], [300, 50]])
+    segments = fillet_polyline(zigzag, 10.0, TRANSIT)
+    check_path(Path(segments), 10.0, tol_m=1e-9)
+    arcs = [s for s in segments if isinstance(s, Arc)]
+    assert len(arcs) == 4 and all(a.radius_m == 10.0 for a in arcs)
+    end = segments[-1].end
+    assert math.hypot(end.x_m - 300, end.y_m - 50) < 1e-9
+
+
+def test_fillet_cuts_a_corner_too_tight_for_the_radius():
+    # a 2 m notch cannot hold two 10 m fillets: it is cut, the rest still joins up
+    notch = np.array([[0, 0], [50, 0], [51, 2], [52, 0], [100, 0]])
+    segments = fillet_polyline(notch, 10.0, TRANSIT)
+    check_path(Path(segments), 10.0, tol_m=1e-9)
+    ys = np.concatenate(Path(segments).sample(0.5))[:, 1]
+    assert ys.max() < 2.0
+
+
+def test_closed_ring_fillet_starts_where_it_ends():
+    ring = np.asarray(box(0, 0, 200, 100).exterior.coords)
+    segments = fillet_polyline(ring, 15.0, COVERAGE, closed=True)
+    path = Path(segments)
+    check_path(path, 15.0, tol_m=1e-9)
+    assert math.hypot(path.start.x_m - path.end.x_m, path.start.y_m - path.end.y_m) < 1e-9
+    # four quarter circles instead of four corners
+    assert path.length_m == pytest.approx(600 - 8 * 15 + 2 * math.pi * 15)
+
+
+def test_navmesh_path_bends_round_the_peninsula_at_its_corners():
+    water = box(0, 0, 100, 100).difference(box(45, 0, 55, 80))
+    route = NavMesh(water).shortest_path((20, 10), (80, 10))
+    assert route is not None
+    np.testing.assert_allclose(route, [[20, 10], [45, 80], [55, 80], [80, 10]])
+    assert water.buffer(1e-9).covers(LineString(route))
+
+
+def test_navmesh_says_when_no_water_route_exists():
+    two_ponds = shapely.union_all([box(0, 0, 10, 10), box(20, 0, 30, 10)])
+    mesh = NavMesh(two_ponds)
+    assert mesh.shortest_path((5, 5), (25, 5)) is None
+    assert mesh.shortest_path((5, 5), (50, 5)) is None  # outside the water
+
+
+def test_navmesh_straight_line_inside_one_convex_piece():
+    mesh = NavMesh(box(0, 0, 1000, 1000))
+    route = mesh.shortest_path((10, 10), (990, 900))
+    np.testing.assert_allclose(route, [[10, 10], [990, 900]])
+
+
+def test_water_reports_an_arm_cut_off_by_the_margin():
+    # two basins joined by a channel 8 m wide: a 5 m margin closes it
+    lake = shapely.union_all([box(0, 0, 400, 400), box(400, 196, 600, 204), box(600, 0, 1000, 400)])
+    water = make_water(lake, 5.0, 8.0, 40.0, (10.0, 200.0))
+    assert water.safe.distance(Point(10, 200)) < 6
+    assert water.safe.bounds[2] < 401
+    cut = [u for u in water.unreachable if "margin" in u.reason]
+    assert len(cut) == 1 and cut[0].centroid_xy[0] > 600
+    assert cut[0].area_m2 == pytest.approx(390 * 390, rel=0.02)
+
+
+def test_water_keeps_the_whole_lake_when_the_channel_is_wide():
+    lake = shapely.union_all([box(0, 0, 400, 400), box(400, 150, 600, 250), box(600, 0, 1000, 400)])
+    water = make_water(lake, 5.0, 8.0, 40.0, (10.0, 200.0))
+    assert water.unreachable == ()
+    assert water.working.area == pytest.approx(water.safe.area, rel=0.01)
+
+
+def test_shoreline_rings_stay_in_safe_water_and_cover_the_band():
+    lake = Polygon([(0, 0), (800, 0), (800, 300), (400, 500), (0, 300)]).difference(
+        Point(400, 200).buffer(60)
+    )
+    swath, radius, margin = 40.0, 10.0, 5.0
+    water = make_water(lake, margin, radius, swath, (1.0, 1.0))
+    rings = ring_count(swath, radius, margin)
+    passes = shoreline_passes(water.working, swath, radius, rings, margin, 0)
+    assert passes and all(p.route is not None for p in passes)
+    for p in passes:
+        check_path(Path(p.route), radius, tol_m=1e-6)
+        pts = np.concatenate(Path(p.route).sample(1.0))[:, :2]
+        assert water.inside(pts).all()
+    lines = shapely.union_all(
+        [LineString(np.concatenate(Path(p.route).sample(1.0))[:, :2]) for p in passes]
+    )
+    band = lake.difference(lake.buffer(-0.9 * swath))  # ring 0 reaches 0.95 swath in
+    covered = lines.buffer(swath / 2).intersection(band).area / band.area
+    assert covered > 0.95  # the corners are left to the pocket passes
+
+
+def test_split_route_cuts_into_equal_pieces_that_join():
+    ring = np.asarray(box(0, 0, 200, 100).exterior.coords)
+    route = fillet_polyline(ring, 15.0, COVERAGE, closed=True)
+    pieces = split_route(route, 100.0)
+    lengths = [sum(s.length_m for s in p) for p in pieces]
+    assert len(pieces) == round(Path(route).length_m / 100)
+    assert max(lengths) - min(lengths) < 1e-6
+    check_path(Path(tuple(s for p in pieces for s in p)), 15.0, tol_m=1e-9)

@@ -1,0 +1,120 @@
+"""Boat plans end to end: the path never leaves safe water, and the reachable lake is covered."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+import shapely
+from shapely.geometry import MultiPolygon, Point, Polygon, box
+
+from mission_planner.geo import load_area
+from mission_planner.planner import plan
+from mission_planner.testing.checks import (
+    check_path,
+    check_path_drives_passes,
+    check_tour_visits_every_pass,
+)
+from tests.boat.lakes import area_from_metres
+from tests.conftest import SHARED_LAKES, shared_lake
+
+MARGIN = 5.0
+
+
+def _samples(result, spacing=1.0):
+    return np.concatenate([line[:, :2] for p in result.paths for line in p.sample(spacing)])
+
+
+def _assert_in_safe_water(result, margin=MARGIN):
+    """Every metre of the path is inside the lake shrunk by the margin (checked here, afresh)."""
+    safe = result.area.polygon.buffer(-margin + 1e-6)
+    pts = _samples(result)
+    inside = shapely.contains_xy(safe, pts[:, 0], pts[:, 1])
+    assert inside.all(), f"{(~inside).sum()} of {len(pts)} samples leave safe water"
+    assert result.summary["inside_safe_water_fraction"] == 1.0
+
+
+def test_an_island_on_a_pass_line_is_driven_around_not_through():
+    island = Point(500, 200).buffer(60)
+    area = area_from_metres(box(0, 0, 1000, 400).difference(island))
+    result = plan(area, swath_width=40, turn_radius=10, angle_deg=0, vehicle="boat", time_limit_s=2)
+    _assert_in_safe_water(result)
+    check_path(result.path, 10.0, tol_m=1e-5)
+    check_tour_visits_every_pass(result.tour, result.passes)
+    check_path_drives_passes(result.path, result.tour, result.passes)
+    # the projected island: what the lake's hole became in metres
+    hole = Polygon(result.area.polygon.geoms[0].interiors[0])
+    pts = _samples(result)
+    assert shapely.distance(hole, shapely.points(pts)).min() >= MARGIN - 1e-6
+    # passes on the island's line stop short of it and go on beyond it
+    assert result.summary["reachable_coverage_fraction"] >= 0.99
+    assert result.summary["shoreline_passes"] >= 2  # the outer shore and the island
+
+
+def test_an_arm_narrower_than_twice_the_margin_is_reported_unreachable():
+    lake = shapely.union_all([box(0, 0, 500, 400), box(500, 196, 700, 204), box(700, 0, 1200, 400)])
+    area = area_from_metres(lake)
+    west = area.from_lonlat_xy(np.array([-81.2 + 10 / 92_000]), np.array([34.05 + 200 / 110_574]))
+    lon, lat = area.to_lonlat(west[0], west[1])
+    result = plan(
+        area,
+        swath_width=40,
+        turn_radius=10,
+        vehicle="boat",
+        start_lonlat=(float(lon[0]), float(lat[0])),
+        time_limit_s=2,
+    )
+    _assert_in_safe_water(result)
+    unreachable = result.summary["unreachable"]
+    assert len(unreachable) == 1
+    assert "margin" in unreachable[0]["reason"]
+    assert unreachable[0]["area_m2"] == pytest.approx(490 * 390, rel=0.03)
+    assert unreachable[0]["lon"] > lon[0] + 700 / 92_000
+    assert result.summary["reachable_coverage_fraction"] >= 0.99
+    # the whole lake is not covered: the east basin is left out, and said to be
+    assert result.summary["coverage_fraction"] < 0.6
+
+
+def test_plane_plans_are_unchanged_by_the_boat_model(sample_lake):
+    boat = plan(sample_lake, swath_width=120, turn_radius=15, vehicle="boat", time_limit_s=1)
+    plane = plan(sample_lake, swath_width=120, turn_radius=15, vehicle="plane", time_limit_s=1)
+    assert "inside_safe_water_fraction" not in plane.summary
+    assert plane.summary["coverage_fraction"] >= 0.9999
+    # staying in the water costs length: never less than the thesis model's plan
+    assert boat.summary["total_length_m"] > 0.97 * plane.summary["total_length_m"]
+
+
+def test_a_bad_shore_margin_is_a_clear_error(sample_lake):
+    from mission_planner.errors import InvalidOption
+
+    with pytest.raises(InvalidOption, match="shore-margin"):
+        plan(sample_lake, swath_width=100, turn_radius=10, vehicle="boat", shore_margin_m=-1)
+    with pytest.raises(InvalidOption, match="vehicle"):
+        plan(sample_lake, swath_width=100, turn_radius=10, vehicle="submarine")
+
+
+def _test_settings(area) -> tuple[float, float]:
+    """A swath that keeps the test's plan to a few hundred passes, and its outline tolerance."""
+    swath = max(285.0, math.sqrt(area.area_m2) / 12)
+    return swath, 0.05 * swath
+
+
+@pytest.mark.parametrize("name", SHARED_LAKES or ["lake_murray_sc"])
+def test_boat_plan_on_every_shared_lake_stays_in_safe_water(name):
+    area = load_area(shared_lake(name))
+    swath, tolerance = _test_settings(area)
+    coarse = shapely.simplify(area.polygon, tolerance, preserve_topology=True)
+    parts = [g for g in shapely.get_parts(coarse) if isinstance(g, Polygon) and g.area > 0]
+    area = dataclasses.replace(area, polygon=MultiPolygon(parts))
+    result = plan(area, swath_width=swath, turn_radius=30, vehicle="boat", time_limit_s=2)
+    _assert_in_safe_water(result)
+    check_path(result.path, 30.0, tol_m=1e-5)
+    # The test swath is far coarser than a survey's (bench/boat.py measures >= 99 % on Lake
+    # Murray at 60 m): at a kilometre, arms narrower than two turning clearances plus a
+    # swath keep pockets no pass can reach.
+    assert result.summary["reachable_coverage_fraction"] >= 0.95
+    # (a transit with no safe way may have been priced, but the tour must not use it: the
+    # path check above says it does not)
+    assert result.summary["min_shore_distance_m"] >= MARGIN - 1e-6
