@@ -100,6 +100,12 @@ def _add_plan_command(sub: argparse._SubParsersAction) -> None:
         f"(default {DEFAULT_SHORE_MARGIN_M:g}: GPS and map error)",
     )
     p.add_argument(
+        "--fence",
+        default=None,
+        metavar="FILE.geojson",
+        help="planes: a lon/lat area the whole path (turns and transits too) must stay inside",
+    )
+    p.add_argument(
         "--stagger-s",
         type=float,
         default=0.0,
@@ -172,8 +178,9 @@ def _run_plan(args: argparse.Namespace) -> int:
         progress=progress,
         vehicle=args.vehicle,
         shore_margin_m=args.shore_margin,
+        fence=args.fence,
     )
-    _refuse_unsafe_boat(result)
+    _refuse_unsafe_path(result)
     missions = _missions(result, args)
     result = _with_mission_coverage(result, missions, args)  # refuses before any write
     outputs.add("path.geojson", json.dumps(path_feature_collection(result.paths, result.area)))
@@ -280,24 +287,40 @@ def format_summary(s: dict) -> str:
         ("verified coverage", f"{100 * s['coverage_fraction']:.3f} %" + _target_text(s)),
     ]
     rows += _boat_rows(s)
+    if "inside_fence_fraction" in s:
+        rows.append(("inside fence", f"{100 * s['inside_fence_fraction']:.3f} % of the path"))
     if s["vehicles"] == 1 and s.get("mission_share_coverage") is not None:
         rows.append(("mission coverage", _share_text(s["mission_share_coverage"]).strip(", ")))
     width = max(len(k) for k, _ in rows)
     return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)
 
 
-def _refuse_unsafe_boat(result: Any) -> None:
-    """A boat mission that leaves safe water is not written: the check must read 100 %."""
+def _refuse_unsafe_path(result: Any) -> None:
+    """A mission whose path leaves its limit is not written: the check must read 100 %.
+
+    The limit is safe water for a boat, the --fence for a plane that has one.
+    """
     s = result.summary
-    if s.get("vehicle") != "boat" or s["inside_safe_water_fraction"] >= 1.0:
-        return
-    x, y = s["first_outside_safe_water_xy"]
-    lon, lat = result.area.to_lonlat(np.array([x]), np.array([y]))
-    raise InfeasiblePlan(
-        f"the boat path leaves safe water ({100 * s['inside_safe_water_fraction']:.3f} % inside "
-        f"the {s['shore_margin_m']:g} m margin; first at {lon[0]:.6f},{lat[0]:.6f}); "
-        "no mission written: try a smaller --turn-radius or --shore-margin"
-    )
+    checks = [
+        ("inside_fence_fraction", "first_outside_fence_xy", "the path leaves the fence", ""),
+        (
+            "inside_safe_water_fraction",
+            "first_outside_safe_water_xy",
+            "the boat path leaves safe water",
+            f" the {s.get('shore_margin_m', 0):g} m margin",
+        ),
+    ]
+    for key, where, what, margin in checks:
+        inside = s.get(key, 1.0)
+        if inside >= 1.0:
+            continue
+        x, y = s[where]
+        lon, lat = result.area.to_lonlat(np.array([x]), np.array([y]))
+        raise InfeasiblePlan(
+            f"{what} ({100 * inside:.3f} % inside{margin}; first at {lon[0]:.6f},{lat[0]:.6f}); "
+            "no mission written: try a smaller --turn-radius, or a wider fence or a smaller "
+            "--shore-margin"
+        )
 
 
 def _boat_rows(s: dict) -> list[tuple[str, str]]:

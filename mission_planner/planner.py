@@ -43,6 +43,7 @@ from mission_planner.coverage.tour import tour_to_path
 from mission_planner.coverage.trim import check_coverage_target, trim_passes
 from mission_planner.coverage.types import Cell, Pass, Path, Tour
 from mission_planner.errors import InfeasiblePlan, InvalidOption
+from mission_planner.fence import fence_figures, fenced_water, load_fence
 from mission_planner.geo import Area, load_area
 from mission_planner.verify import coverage_fraction
 
@@ -113,6 +114,7 @@ def plan(
     shore_margin_m: float = DEFAULT_SHORE_MARGIN_M,
     coverage_target: float = 1.0,
     stagger_s: float = 0.0,
+    fence: str | FilePath | dict[str, Any] | None = None,
 ) -> Plan:
     """Plan the shortest Dubins coverage tour of a lake (all lengths in metres).
 
@@ -124,7 +126,8 @@ def plan(
     leaving from and returning to the start.
 
     ``vehicle`` "plane" is the thesis model (transits may cross land); "boat" keeps the whole
-    path ``shore_margin_m`` inside the shoreline (see :mod:`mission_planner.boat`).
+    path ``shore_margin_m`` inside the shoreline (see :mod:`mission_planner.boat`). A plane's
+    ``fence`` (lon/lat GeoJSON) is an area the whole path must stay inside.
 
     ``coverage_target`` < 1 shortens and drops passes while the verified coverage stays at or
     above it (:mod:`mission_planner.coverage.trim`); 1 keeps every pass exact. ``stagger_s``
@@ -157,6 +160,9 @@ def plan(
     lap("angle")
     layout = None
     transits = None
+    fence_water = None
+    if vehicle == "boat" and fence is not None:
+        raise InvalidOption("--fence is for planes: a boat's path keeps to the lake already")
     if vehicle == "boat":
         launch = None if start_lonlat is None else start_point(area, [], start_lonlat)
         layout = layout_boat(area.polygon, swath_width, turn_radius, sweep, shore_margin_m, launch)
@@ -185,6 +191,12 @@ def plan(
     if coverage_target < 1.0:
         passes = trim_passes(passes, area.polygon, swath_width, turn_radius, coverage_target)
         lap("trim")
+    if fence is not None:
+        fence_area = load_fence(fence, area)
+        fence_water = fenced_water(fence_area, area, passes, turn_radius, swath_width, start_xy)
+        start_xy = inside_point(fence_water.routing, Point(start_xy))
+        transits = WaterTransits(fence_water, turn_radius)
+        lap("fence")
     drive = None if transits is None else transits.path
     solver_progress = None if progress is None else _solver_progress(progress)
     fleet = None
@@ -268,6 +280,8 @@ def plan(
     if fleet is not None:
         summary |= _fleet_figures(fleet, paths, speed_m_s, stagger_s)
     summary["vehicle"] = vehicle
+    if fence_water is not None:
+        summary |= fence_figures(fence_water, paths)
     if layout is not None and transits is not None:
         summary |= _boat_figures(area, layout, transits, paths, missed)
         summary["launch_moved_m"] = math.dist(launch_xy, start_xy)

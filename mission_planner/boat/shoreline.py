@@ -43,6 +43,8 @@ SHORELINE_CELL = -1
 _QUAD_SEGS = 8
 # The closest a pocket ring comes to the safe-water edge, in turning clearances.
 _POCKET_CLEARANCES = 2.0
+# The shortest pocket pass worth driving, in turning clearances (or a swath, if shorter).
+_POCKET_MIN_CLEARANCES = 4.0
 # Uncovered pieces smaller than this many square swaths are not worth a pass.
 _GAP_MIN_SWATHS2 = 0.01
 # Ring vertices closer than this fraction of a swath to the line through their neighbours go:
@@ -139,6 +141,7 @@ def pocket_passes(
     """
     clearance = clearance_radius(turn_radius_m)
     closest = _POCKET_CLEARANCES * clearance
+    shortest = min(swath_width_m, _POCKET_MIN_CLEARANCES * clearance)  # a cove's in and out
     offset = ring_offset(0, swath_width_m, turn_radius_m, shore_margin_m)
     passes: list[Pass] = []
     gaps = _gaps(reachable, covered, swath_width_m)
@@ -148,7 +151,7 @@ def pocket_passes(
         new_lines = []
         for ring in _offset_rings(working, offset, clearance):
             for piece in shapely.get_parts(ring.intersection(near)):
-                if piece.geom_type != "LineString" or piece.length < swath_width_m:
+                if piece.geom_type != "LineString" or piece.length < shortest:
                     continue
                 xy = shapely.get_coordinates(piece.simplify(_SIMPLIFY_SWATHS * swath_width_m))
                 route = fillet_polyline(xy, turn_radius_m, COVERAGE)

@@ -36,6 +36,8 @@ __all__ = ["FAILED_TRANSIT_M", "LazyRounds", "TransitModel", "solve_lazily"]
 FAILED_TRANSIT_M = 1e9
 #: Solves at most (the first with the full time limit, the rest with a share of it).
 MAX_ROUNDS = 8
+#: Further solves allowed while the tour still uses a transit the model found no way through.
+EXTRA_ROUNDS = 4
 _LATER_ROUND_SHARE = 0.35
 
 
@@ -88,7 +90,7 @@ def solve_lazily(
     priced: set[tuple[int, int]] = set()
     raised = 0
     solution = solve_once(problem, time_limit_s)
-    for rounds in range(1, MAX_ROUNDS + 1):
+    for rounds in range(1, MAX_ROUNDS + EXTRA_ROUNDS + 1):
         changed = False
         tour = np.asarray(solution.tour)
         for u, v in zip(tour, np.roll(tour, -1), strict=True):
@@ -105,7 +107,13 @@ def solve_lazily(
                 problem.weights[u, v] = real
                 raised += 1
                 changed = True
-        if not changed or rounds == MAX_ROUNDS:
+        failed = bool((problem.weights[tour, np.roll(tour, -1)] >= FAILED_TRANSIT_M).any())
+        # past MAX_ROUNDS, solve again only to get rid of a transit with no way through
+        if (
+            not changed
+            or rounds >= MAX_ROUNDS + EXTRA_ROUNDS
+            or (rounds >= MAX_ROUNDS and not failed)
+        ):
             return solution, LazyRounds(rounds, len(priced), raised, not changed)
         solution = solve_once(problem, max(time_limit_s * _LATER_ROUND_SHARE, 0.5))
     raise AssertionError("unreachable")  # pragma: no cover

@@ -108,13 +108,10 @@ def test_boat_plan_on_every_shared_lake_stays_in_safe_water(name):
     coarse = shapely.simplify(area.polygon, tolerance, preserve_topology=True)
     parts = [g for g in shapely.get_parts(coarse) if isinstance(g, Polygon) and g.area > 0]
     area = dataclasses.replace(area, polygon=MultiPolygon(parts))
-    result = plan(area, swath_width=swath, turn_radius=30, vehicle="boat", time_limit_s=2)
+    result = plan(area, swath_width=swath, turn_radius=10, vehicle="boat", time_limit_s=2)
     _assert_in_safe_water(result)
-    check_path(result.path, 30.0, tol_m=1e-5)
-    # The test swath is far coarser than a survey's (bench/boat.py measures >= 99 % on Lake
-    # Murray at 60 m): at a kilometre, arms narrower than two turning clearances plus a
-    # swath keep pockets no pass can reach.
-    assert result.summary["reachable_coverage_fraction"] >= 0.95
+    check_path(result.path, 10.0, tol_m=1e-5)
+    assert result.summary["reachable_coverage_fraction"] >= 0.99
     # (a transit with no safe way may have been priced, but the tour must not use it: the
     # path check above says it does not)
     assert result.summary["min_shore_distance_m"] >= MARGIN - 1e-6
