@@ -16,6 +16,7 @@ import numpy as np
 import shapely
 from shapely.geometry import MultiPolygon, Polygon
 
+from mission_planner.boat.checks import inside_share
 from mission_planner.boat.transits import CHECK_SPACING_M
 from mission_planner.boat.water import Water, make_water
 from mission_planner.coverage.types import Pass, Path
@@ -62,8 +63,8 @@ def fenced_water(
 
 def fence_figures(water: Water, paths: tuple[Path, ...]) -> dict[str, Any]:
     """Share of the path's 1 m samples inside the fence, and where it first leaves."""
-    dense = np.concatenate([line[:, :2] for p in paths for line in p.sample(CHECK_SPACING_M)])
-    inside = water.inside(dense)
-    outside = np.flatnonzero(~inside)
-    first = None if len(outside) == 0 else [float(v) for v in dense[outside[0]]]
-    return {"inside_fence_fraction": float(inside.mean()), "first_outside_fence_xy": first}
+    inside, first = inside_share(water, paths)
+    return {
+        "inside_fence_fraction": inside,
+        "first_outside_fence_xy": None if first is None else list(first),
+    }

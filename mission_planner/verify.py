@@ -66,7 +66,7 @@ def pass_lines(passes: Sequence[Pass]) -> list[LineString]:
     """
     out = []
     for p in passes:
-        if getattr(p, "route", None) is None:
+        if p.route is None:
             out.append(LineString([p.a, p.b]))
         else:
             out.append(LineString(path_lines(Path(p.segments(False)), kind=None).geoms[0]))

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import shapely
-from shapely.geometry import LineString, MultiPolygon, Polygon
+from shapely.geometry import MultiPolygon, Polygon
 
 from mission_planner.boat.checks import BoatChecks, boat_checks
 from mission_planner.boat.shoreline import (
@@ -28,7 +28,7 @@ from mission_planner.boat.water import UnreachableWater, Water, make_water
 from mission_planner.coverage.decomposition import MonotoneCell, decompose
 from mission_planner.coverage.passes import make_passes
 from mission_planner.coverage.types import Pass, Path
-from mission_planner.verify import path_lines
+from mission_planner.verify import pass_lines
 
 __all__ = [
     "DEFAULT_SHORE_MARGIN_M",
@@ -108,7 +108,4 @@ def _inside_safe_water(passes: list[Pass], water: Water, first_index: int) -> li
 
 def _strips(passes: list[Pass], swath_width_m: float) -> Polygon | MultiPolygon:
     """What the passes cover (their centre lines buffered by half a swath)."""
-    lines = [
-        LineString([p.a, p.b]) if p.route is None else path_lines(Path(p.route)) for p in passes
-    ]
-    return shapely.union_all(lines).buffer(swath_width_m / 2, _QUAD_SEGS)
+    return shapely.union_all(pass_lines(passes)).buffer(swath_width_m / 2, _QUAD_SEGS)

@@ -16,7 +16,7 @@ from shapely.geometry.base import BaseGeometry
 from mission_planner.boat.water import Water
 from mission_planner.coverage.types import Path
 
-__all__ = ["BoatChecks", "boat_checks", "shore_distances"]
+__all__ = ["BoatChecks", "boat_checks", "inside_share", "shore_distances"]
 
 #: Samples along the path for the inside-safe-water test (metres).
 INSIDE_SPACING_M = 1.0
@@ -51,22 +51,28 @@ def boat_checks(water: Water, paths: tuple[Path, ...], missed: BaseGeometry) -> 
 
     ``missed`` is the part of the lake the plan's verification found uncovered.
     """
+    inside, first = inside_share(water, paths)
+    sparse = np.concatenate([line[:, :2] for p in paths for line in p.sample(DISTANCE_SPACING_M)])
+    reachable = water.reachable_lake
+    missed_here = shapely.intersection(missed, reachable).area
+    return BoatChecks(
+        inside_safe_fraction=inside,
+        first_outside_xy=first,
+        min_shore_distance_m=float(shore_distances(water.lake, sparse).min()),
+        reachable_coverage=1.0 - missed_here / reachable.area if reachable.area > 0 else 0.0,
+        unreachable_area_m2=float(sum(u.area_m2 for u in water.unreachable)),
+    )
+
+
+def inside_share(water: Water, paths: tuple[Path, ...]) -> tuple[float, tuple[float, float] | None]:
+    """Share of the paths' 1 m samples inside the water's limit, and the first sample outside."""
     dense = np.concatenate([line[:, :2] for p in paths for line in p.sample(INSIDE_SPACING_M)])
     inside = water.inside(dense)
     outside = np.flatnonzero(~inside)
     first = (
         None if len(outside) == 0 else (float(dense[outside[0], 0]), float(dense[outside[0], 1]))
     )
-    sparse = np.concatenate([line[:, :2] for p in paths for line in p.sample(DISTANCE_SPACING_M)])
-    reachable = water.reachable_lake
-    missed_here = shapely.intersection(missed, reachable).area
-    return BoatChecks(
-        inside_safe_fraction=float(inside.mean()),
-        first_outside_xy=first,
-        min_shore_distance_m=float(shore_distances(water.lake, sparse).min()),
-        reachable_coverage=1.0 - missed_here / reachable.area if reachable.area > 0 else 0.0,
-        unreachable_area_m2=float(sum(u.area_m2 for u in water.unreachable)),
-    )
+    return float(inside.mean()), first
 
 
 def shore_distances(lake: Polygon | MultiPolygon, xy: np.ndarray) -> np.ndarray:

@@ -28,7 +28,6 @@ class NavMesh:
     def __init__(self, water: Polygon | MultiPolygon) -> None:
         triangles = shapely.get_parts(shapely.constrained_delaunay_triangles(water))
         triangles = triangles[shapely.area(triangles) > 0]
-        self._tri_geoms = triangles
         self._tree = shapely.STRtree(triangles)
         corners = shapely.get_coordinates(shapely.get_exterior_ring(triangles)).reshape(-1, 4, 2)
         self._xy = corners[:, :3, :]  # (T, 3, 2)
@@ -38,12 +37,7 @@ class NavMesh:
         weights = np.hypot(*(centroids[a] - centroids[b]).T) + 1e-9
         n = len(triangles)
         self._graph = coo_matrix((weights, (a, b)), shape=(n, n)).tocsr()
-        self._centroids = centroids
         self._mean_step = float(weights.mean()) if len(weights) else 0.0
-
-    @property
-    def triangle_count(self) -> int:
-        return len(self._tri_geoms)
 
     def locate(self, xy: tuple[float, float]) -> int | None:
         """Index of a triangle holding the point, None if it is outside the water."""

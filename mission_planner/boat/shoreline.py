@@ -108,18 +108,21 @@ def shoreline_passes(
             xy = shapely.get_coordinates(ring.simplify(_SIMPLIFY_SWATHS * swath_width_m))
             route = fillet_polyline(xy, turn_radius_m, COVERAGE, closed=True)
             for piece in split_route(route, CHUNK_SWATHS * swath_width_m):
-                a, b = piece[0].start, piece[-1].end
-                passes.append(
-                    Pass(
-                        index=first_index + len(passes),
-                        cell_index=SHORELINE_CELL,
-                        a=(a.x_m, a.y_m),
-                        b=(b.x_m, b.y_m),
-                        width_m=swath_width_m,
-                        route=piece,
-                    )
-                )
+                passes.append(_curved_pass(first_index + len(passes), piece, swath_width_m))
     return passes
+
+
+def _curved_pass(index: int, route: tuple[Segment, ...], swath_width_m: float) -> Pass:
+    """A shoreline or pocket pass: its route, from its first pose to its last."""
+    a, b = route[0].start, route[-1].end
+    return Pass(
+        index=index,
+        cell_index=SHORELINE_CELL,
+        a=(a.x_m, a.y_m),
+        b=(b.x_m, b.y_m),
+        width_m=swath_width_m,
+        route=route,
+    )
 
 
 def pocket_passes(
@@ -157,17 +160,7 @@ def pocket_passes(
                 route = fillet_polyline(xy, turn_radius_m, COVERAGE)
                 if not route:
                     continue
-                a, b = route[0].start, route[-1].end
-                passes.append(
-                    Pass(
-                        index=first_index + len(passes),
-                        cell_index=SHORELINE_CELL,
-                        a=(a.x_m, a.y_m),
-                        b=(b.x_m, b.y_m),
-                        width_m=swath_width_m,
-                        route=route,
-                    )
-                )
+                passes.append(_curved_pass(first_index + len(passes), route, swath_width_m))
                 new_lines.append(piece)
         if new_lines:
             strips = shapely.union_all(new_lines).buffer(swath_width_m / 2, _QUAD_SEGS)
