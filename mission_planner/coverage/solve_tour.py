@@ -106,6 +106,11 @@ def solve_tour(
     status = (
         solution.status if graph == "complete" and (lazy is None or lazy.converged) else "feasible"
     )
-    tour = Tour(start, steps_from_tour(solution.tour), solution.cost, status, bound)
+    steps = steps_from_tour(solution.tour)
+    transit = solution.cost
+    if transits is not None:  # the last round's weights may still hold unpriced Dubins lengths
+        transit = tour_to_path(Tour(start, steps, 0.0), passes, turn_radius_m, transits.path)
+        transit = transit.transit_length_m
+    tour = Tour(start, steps, transit, status, bound)
     seconds = solution.solve_time_s if lazy is None else time.perf_counter() - t0
     return SolvedTour(tour, solution.solver, "dense", seconds, lazy)

@@ -44,6 +44,8 @@ def test_an_island_on_a_pass_line_is_driven_around_not_through():
     check_path(result.path, 10.0, tol_m=1e-5)
     check_tour_visits_every_pass(result.tour, result.passes)
     check_path_drives_passes(result.path, result.tour, result.passes)
+    # the tour's transit is what the boat drives, not the solver's last (partly Dubins) weights
+    assert result.tour.transit_length_m == pytest.approx(result.path.transit_length_m, rel=1e-9)
     # the projected island: what the lake's hole became in metres
     hole = Polygon(result.area.polygon.geoms[0].interiors[0])
     pts = _samples(result)
