@@ -2,7 +2,7 @@
 
     python bench/peers.py [--solver native] [--time-limit S] [--lakes a,b]
                           [--targets 1,0.995] [--fast-target 0.995] [--time-share 0.1]
-                          [--name peers_native]
+                          [--finish anywhere] [--name peers_native]
 
 F2C's figures are constants measured by the session that filed the issue (F2C 2.1, its
 OR-tools route optimizer over swaths, Dubins turns, no headland); F2C itself does not install
@@ -16,6 +16,11 @@ whole plan takes <= ``--time-share`` x F2C's time: the limit is that budget less
 measured non-solver time (from the run before), less a safety margin. Every run is a fresh
 process; timings on a shared 2-core machine are noisy. Prints JSON lines and a table, writes
 bench/results/<name>.json/.md.
+
+Our tours end where their last pass ends (``--finish anywhere``), as F2C's do: its route
+planner, given no start and end point, links every swath end to a dummy depot at zero cost
+(``RoutePlannerBase::createCoverageGraph`` in F2C 2.x), so its route has no way out or back.
+``--finish start`` measures our closed tours (out from and back to the launch) instead.
 """
 
 from __future__ import annotations
@@ -45,7 +50,9 @@ SAFETY_S = 0.3
 MIN_LIMIT_S = 0.2
 
 
-def run(lake: str, swath: float, radius: float, solver: str, limit: float, target: float) -> dict:
+def run(
+    lake: str, swath: float, radius: float, solver: str, limit: float, target: float, finish: str
+) -> dict:
     from mission_planner.planner import plan
     from mission_planner.verify import path_lines
 
@@ -57,6 +64,7 @@ def run(lake: str, swath: float, radius: float, solver: str, limit: float, targe
         solver=solver,
         time_limit_s=limit,
         coverage_target=target,
+        finish=finish,
     )
     wall = time.perf_counter() - t0
     s = result.summary
@@ -72,6 +80,7 @@ def run(lake: str, swath: float, radius: float, solver: str, limit: float, targe
         "time_s": wall,
         "solve_s": s["solve_time_s"],
         "trim_s": result.timings_s.get("trim", 0.0),
+        "trim_rounds": s.get("trim_rounds"),
         "outside_pct": 100 * outside,
     }
 
@@ -104,26 +113,37 @@ def fast_limit(previous: dict[str, Any], f_time: float, share: float) -> float:
 def lake_rows(lake: str, args: argparse.Namespace) -> list[dict[str, Any]]:
     f2c = F2C[lake]
     swath, radius, _, _, f_time, _ = f2c
-    head = {"lake": lake, "swath_radius": f"{swath:.0f}/{radius:.0f}", "solver": args.solver}
+    head = {
+        "lake": lake,
+        "swath_radius": f"{swath:.0f}/{radius:.0f}",
+        "solver": args.solver,
+        "finish": args.finish,
+    }
     runs = [(t, args.time_limit, "") for t in args.targets]
     rows: list[dict[str, Any]] = []
     for target, limit, tag in runs:
-        rows.append(_one(head, f2c, lake, args.solver, limit, target, tag))
+        rows.append(_one(head, f2c, lake, args, limit, target, tag))
     fast_base = next((r for r in rows if r["target"] == args.fast_target and "time_s" in r), None)
     if f_time is not None and fast_base is not None:
         limit = fast_limit(fast_base, f_time, args.time_share)
-        rows.append(_one(head, f2c, lake, args.solver, limit, args.fast_target, "fast"))
+        rows.append(_one(head, f2c, lake, args, limit, args.fast_target, "fast"))
     return rows
 
 
 def _one(
-    head: dict, f2c: tuple, lake: str, solver: str, limit: float, target: float, tag: str
+    head: dict,
+    f2c: tuple,
+    lake: str,
+    args: argparse.Namespace,
+    limit: float,
+    target: float,
+    tag: str,
 ) -> dict[str, Any]:
     swath, radius = f2c[0], f2c[1]
     row = head | {"target": target, "time_limit_s": limit, "run": f"{target:g} @ {limit:.1f} s"}
     if tag:
         row["run"] += f" ({tag})"
-    row |= in_fresh_process(run, lake, swath, radius, solver, limit, target)
+    row |= in_fresh_process(run, lake, swath, radius, args.solver, limit, target, args.finish)
     row = compare(row, f2c)
     print(json.dumps(row), flush=True)
     return row
@@ -137,6 +157,9 @@ def main() -> None:
     parser.add_argument("--targets", default="1,0.995", help="coverage targets, comma-separated")
     parser.add_argument("--fast-target", type=float, default=0.995)
     parser.add_argument("--time-share", type=float, default=0.1, help="of F2C's time, fast run")
+    parser.add_argument(
+        "--finish", default="anywhere", help="where our tours end: anywhere (as F2C's) or start"
+    )
     parser.add_argument("--name", default=None, help="results stem (default peers_<solver>)")
     args = parser.parse_args()
     args.targets = [float(t) for t in args.targets.split(",")]
@@ -147,6 +170,7 @@ def main() -> None:
             ("lake", "lake", ""),
             ("swath_radius", "swath/radius", ""),
             ("run", "target @ limit", ""),
+            ("finish", "finish", ""),
             ("passes", "passes", ""),
             ("limit_km", "area/swath km", ".1f"),
             ("coverage_km", "our coverage km", ".1f"),

@@ -18,9 +18,10 @@ from mission_planner.cli_link import add_link_commands, add_mission_options, mis
 from mission_planner.cli_simulate import add_simulate_command
 from mission_planner.coverage.multi import CLUSTERING
 from mission_planner.coverage.solvers import SOLVERS
-from mission_planner.errors import InfeasiblePlan, MissionPlannerError
+from mission_planner.coverage.types import FINISHES
+from mission_planner.errors import InfeasiblePlan, InvalidOption, MissionPlannerError
 from mission_planner.mission import MISSION_SUFFIXES, get_profile, mission_file_text
-from mission_planner.mission.check import fleet_share_coverage
+from mission_planner.mission.check import LEG_TOLERANCE_M, fleet_share_coverage, track_inside
 
 __all__ = ["build_parser", "main"]
 
@@ -121,6 +122,13 @@ def _add_plan_command(sub: argparse._SubParsersAction) -> None:
         help="least verified coverage, e.g. 0.995: pass ends are shortened and short passes "
         "dropped down to it (default 1: exact passes, every square metre)",
     )
+    p.add_argument(
+        "--finish",
+        choices=FINISHES,
+        default="start",
+        help="where the tour ends: back at the start (default), or anywhere, where its last "
+        "pass ends (the way home is then the end action's; a boat holds there)",
+    )
     p.add_argument("--overwrite", action="store_true", help="replace existing files in --out")
     p.add_argument(
         "--json", action="store_true", help="print the summary as JSON instead of a table"
@@ -150,6 +158,7 @@ def _run_plan(args: argparse.Namespace) -> int:
     from mission_planner.output import path_feature_collection, plan_to_json, plot_plan
     from mission_planner.planner import plan
 
+    _check_end_action(args)
     outputs = OutputSet(args.out, overwrite=args.overwrite)
     single = args.vehicles == 1 and not (args.split or args.max_length is not None)
     first = ["mission" + suffix for suffix in MISSION_SUFFIXES] if single else []
@@ -179,9 +188,11 @@ def _run_plan(args: argparse.Namespace) -> int:
         vehicle=args.vehicle,
         shore_margin_m=args.shore_margin,
         fence=args.fence,
+        finish=args.finish,
     )
     _refuse_unsafe_path(result)
     missions = _missions(result, args)
+    _refuse_missions_leaving_water(result, missions, args)
     result = _with_mission_coverage(result, missions, args)  # refuses before any write
     outputs.add("path.geojson", json.dumps(path_feature_collection(result.paths, result.area)))
     outputs.add("plan.json", plan_to_json(result))
@@ -198,6 +209,19 @@ def _run_plan(args: argparse.Namespace) -> int:
     return 0
 
 
+def _check_end_action(args: argparse.Namespace) -> None:
+    """A boat that finishes anywhere holds there: its RTL would drive straight home, over land."""
+    if args.finish != "anywhere" or args.vehicle != "boat":
+        return
+    if args.end == "rtl":
+        raise InvalidOption(
+            "--end rtl with --finish anywhere: a boat's RTL drives straight home and may cross "
+            "land; use --end hold (stay where the survey ends) or --finish start (come back "
+            "by water)"
+        )
+    args.end = "hold"
+
+
 def _missions(result: Any, args: argparse.Namespace) -> list[tuple[int, str, Any]]:
     """(vehicle from 0, file stem, Mission) for every vehicle and sortie: mission[_k] or
     vehicle-N[_k]."""
@@ -207,10 +231,35 @@ def _missions(result: Any, args: argparse.Namespace) -> list[tuple[int, str, Any
     out = []
     for v, path in enumerate(result.paths, start=1):
         base = "mission" if len(result.paths) == 1 else f"vehicle-{v}"
-        missions = missions_from_args(path, result.area.to_lonlat, launch, args)
+        transit = None if result.transits is None else result.transits.polyline
+        missions = missions_from_args(path, result.area.to_lonlat, launch, args, transit=transit)
         for k, mission in enumerate(missions, start=1):
             out.append((v - 1, base if len(missions) == 1 else f"{base}_{k}", mission))
     return out
+
+
+def _refuse_missions_leaving_water(
+    result: Any, missions: list[tuple[int, str, Any]], args: argparse.Namespace
+) -> None:
+    """A boat mission is checked as the autopilot drives it, straight from item to item.
+
+    The path was checked at 1 m; the items add chords of its arcs (within the arc tolerance
+    and the merge, 1.5 x it), a sortie's way out and back, and the end action's way home.
+    """
+    if result.summary["vehicle"] != "boat" or result.transits is None:
+        return
+    slack = 1.5 * args.arc_tolerance + LEG_TOLERANCE_M
+    region = result.transits.water.safe.buffer(slack)
+    for _, stem, mission in missions:
+        inside, first = track_inside(mission, result.area.from_lonlat_xy, region)
+        if first is None:
+            continue
+        lon, lat = result.area.to_lonlat(np.array([first[0]]), np.array([first[1]]))
+        raise InfeasiblePlan(
+            f"{stem}: the mission's straight legs leave safe water ({100 * inside:.3f} % "
+            f"inside the {result.summary['shore_margin_m']:g} m margin; first at "
+            f"{lon[0]:.6f},{lat[0]:.6f}); no mission written"
+        )
 
 
 def _with_mission_coverage(

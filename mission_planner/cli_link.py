@@ -135,8 +135,8 @@ def add_mission_options(parser: argparse.ArgumentParser) -> None:
         "--end",
         choices=END_ACTIONS,
         default=None,
-        help="after the survey: rtl, hold at the launch point, or land (plane);"
-        " default: boat rtl, plane land",
+        help="after the survey: rtl, hold where it ends (the launch point unless --finish "
+        "anywhere), or land (plane); default: boat rtl (hold with --finish anywhere), plane land",
     )
     add(
         "--land-heading",

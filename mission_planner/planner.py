@@ -40,8 +40,9 @@ from mission_planner.coverage.passes import make_passes
 from mission_planner.coverage.reductions import parse_graph
 from mission_planner.coverage.solve_tour import solve_tour
 from mission_planner.coverage.tour import tour_to_path
-from mission_planner.coverage.trim import check_coverage_target, trim_passes
-from mission_planner.coverage.types import Cell, Pass, Path, Tour
+from mission_planner.coverage.trim import Trimmer, check_coverage_target, trim_passes
+from mission_planner.coverage.trim_tour import solve_trimmed
+from mission_planner.coverage.types import FINISHES, Cell, Pass, Path, Tour
 from mission_planner.errors import InfeasiblePlan, InvalidOption
 from mission_planner.fence import fence_figures, fenced_water, load_fence
 from mission_planner.geo import Area, load_area
@@ -76,6 +77,8 @@ class Plan:
     paths: tuple[Path, ...] = field(repr=False)
     summary: dict[str, Any] = field(default_factory=dict)
     timings_s: dict[str, float] = field(default_factory=dict)
+    #: The water (a boat's, or a plane's fence) every transit keeps to; None for a free plane.
+    transits: WaterTransits | None = field(default=None, repr=False)
 
     @property
     def tour(self) -> Tour:
@@ -115,6 +118,7 @@ def plan(
     coverage_target: float = 1.0,
     stagger_s: float = 0.0,
     fence: str | FilePath | dict[str, Any] | None = None,
+    finish: str = "start",
 ) -> Plan:
     """Plan the shortest Dubins coverage tour of a lake (all lengths in metres).
 
@@ -132,6 +136,9 @@ def plan(
     ``coverage_target`` < 1 shortens and drops passes while the verified coverage stays at or
     above it (:mod:`mission_planner.coverage.trim`); 1 keeps every pass exact. ``stagger_s``
     delays vehicle k's start by (k - 1) x that many seconds in the separation report.
+
+    ``finish`` "start" closes the tour at the start point; "anywhere" ends it where its last
+    pass ends (one vehicle): the way home is then the mission's end action, not the plan's.
     """
     timings: dict[str, float] = {}
     clock = time.perf_counter()
@@ -147,6 +154,7 @@ def plan(
     _check_parameters(swath_width, turn_radius, time_limit_s, speed_m_s, vehicles)
     coverage_target = check_coverage_target(coverage_target)
     stagger_delays(vehicles, stagger_s)  # a bad --stagger-s fails before any work
+    closed = _check_finish(finish, vehicles)
     parse_graph(graph)  # a typo in --graph fails before any work
     area = area_geojson if isinstance(area_geojson, Area) else load_area(area_geojson)
     _check_fits(area, swath_width)
@@ -188,7 +196,12 @@ def plan(
         lap("passes")
         start_xy = start_point(area, passes, start_lonlat)
     untrimmed = passes
-    if coverage_target < 1.0:
+    # a free plane's tour decides which pass ends meet in U-turns: trimmed again once it is known
+    trimmer = None
+    if coverage_target < 1.0 and vehicle == "plane" and fence is None and vehicles == 1:
+        trimmer = Trimmer(passes, area.polygon, swath_width, turn_radius, coverage_target)
+        lap("trim")
+    elif coverage_target < 1.0:
         passes = trim_passes(passes, area.polygon, swath_width, turn_radius, coverage_target)
         lap("trim")
     if fence is not None:
@@ -201,18 +214,21 @@ def plan(
     solver_progress = None if progress is None else _solver_progress(progress)
     fleet = None
     if vehicles == 1:
-        solved = solve_tour(
-            passes,
-            start_xy,
-            turn_radius,
-            solver=solver,
-            graph=graph,
-            time_limit_s=time_limit_s,
-            seed=seed,
-            progress=solver_progress,
-            dense_max_passes=dense_max_passes,
-            transits=transits,
-        )
+        common = {
+            "solver": solver,
+            "graph": graph,
+            "time_limit_s": time_limit_s,
+            "seed": seed,
+            "progress": solver_progress,
+            "dense_max_passes": dense_max_passes,
+            "closed": closed,
+        }
+        path = None
+        if trimmer is not None:
+            trimmed = solve_trimmed(trimmer, start_xy, turn_radius, **common)
+            passes, solved, path = trimmed.passes, trimmed.solved, trimmed.path
+        else:
+            solved = solve_tour(passes, start_xy, turn_radius, transits=transits, **common)
         tours = (solved.tour,)
         solve_figures = {
             "solver": solved.solver,
@@ -223,8 +239,12 @@ def plan(
         }
         if solved.lazy is not None:
             solve_figures["solve_rounds"] = solved.lazy.rounds
+        if trimmer is not None:
+            solve_figures["trim_rounds"] = trimmed.rounds
         lap("solve")
-        paths = (tour_to_path(solved.tour, passes, turn_radius, drive),)
+        if path is None:
+            path = tour_to_path(solved.tour, passes, turn_radius, drive)
+        paths = (path,)
     else:
         if graph != "complete":
             raise InvalidOption("--graph reductions apply to one vehicle; use --vehicles 1")
@@ -271,6 +291,7 @@ def plan(
         "coverage_target": coverage_target,
         **_trim_figures(untrimmed, passes, coverage_target),
         "graph": graph,
+        "finish": finish,
         **solve_figures,
         "vehicles": len(paths),
         "makespan_m": longest,
@@ -297,6 +318,7 @@ def plan(
         paths=paths,
         summary=summary,
         timings_s=timings,
+        transits=transits,
     )
 
 
@@ -316,6 +338,18 @@ def _trim_figures(
         "passes_untrimmed": len(untrimmed),
         "untrimmed_coverage_length_m": float(sum(p.length_m for p in untrimmed)),
     }
+
+
+def _check_finish(finish: str, vehicles: int) -> bool:
+    """Whether the tour is closed; an unknown finish, or an open one for a fleet, is refused."""
+    if finish not in FINISHES:
+        raise InvalidOption(f"--finish must be one of {', '.join(FINISHES)}, got {finish!r}")
+    if finish == "anywhere" and vehicles > 1:
+        raise InvalidOption(
+            "--finish anywhere applies to one vehicle: a fleet's routes all come back to the "
+            "start; use --finish start with --vehicles"
+        )
+    return finish == "start"
 
 
 def _check_target(covered: float, coverage_target: float) -> None:

@@ -61,6 +61,25 @@ class WaterTransits:
         length, segments = self._answer(a, b)
         return segments if math.isfinite(length) else dubins_path(a, b, self.turn_radius_m)
 
+    def polyline(self, p: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """A (k, 2) way by water from point ``p`` to ``q``, for what the autopilot drives
+        straight: a sortie's way out from the launch and back to it.
+
+        Both points lie on the planned path (so in working water, within a turning clearance
+        of routing water); the way bends only inside routing water, whose corners keep that
+        clearance from the shore. With no way through it is the straight line, which the
+        mission check then refuses.
+        """
+        p_xy, q_xy = (float(p[0]), float(p[1])), (float(q[0]), float(q[1]))
+        a = self._into_routing(Pose(*p_xy, 0.0))
+        b = self._into_routing(Pose(*q_xy, 0.0))
+        route = self.mesh.shortest_path(a, b)
+        if route is None:
+            return np.array([p_xy, q_xy])
+        way = np.vstack([[p_xy], route, [q_xy]])
+        keep = np.r_[True, np.hypot(*np.diff(way, axis=0).T) > 1e-9]
+        return way[keep]
+
     def is_safe(self, segments: tuple[Segment, ...]) -> bool:
         """Every sampled point of the segments lies in safe water.
 

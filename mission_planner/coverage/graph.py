@@ -69,12 +69,15 @@ def build_problem(
     start: tuple[float, float] | Pose,
     turn_radius_m: float,
     end_xy: tuple[float, float] | None = None,
+    *,
+    closed: bool = True,
 ) -> GtspProblem:
     """The dense GTSP over passes x {up, down} plus the start/end vertex 0.
 
     ``start`` is a point (the vehicle leaves it facing the first pass) or a Pose (it leaves
     with that heading, e.g. the end of an earlier part of the tour). The tour ends at ``end_xy``
-    (default: the start point), reached facing away from the last pass's exit.
+    (default: the start point), reached facing away from the last pass's exit; a tour that is
+    not ``closed`` ends at its last pass, so every edge back to vertex 0 weighs nothing.
     """
     entries, exits = entry_exit_arrays(passes)
     n_v = 2 * len(passes) + 1
@@ -83,7 +86,10 @@ def build_problem(
     weights[0, 1:] = dubins_lengths(departure_poses(start, entries), entries, turn_radius_m)
     if end_xy is None:
         end_xy = (start.x_m, start.y_m) if isinstance(start, Pose) else start
-    weights[1:, 0] = dubins_lengths(exits, arrival_poses(exits, end_xy), turn_radius_m)
+    if closed:
+        weights[1:, 0] = dubins_lengths(exits, arrival_poses(exits, end_xy), turn_radius_m)
+    else:
+        weights[1:, 0] = 0.0
     weights[0, 0] = 0.0
     np.fill_diagonal(weights, np.inf)  # never used: a vertex is visited once
     clusters = (np.array([0]),) + tuple(

@@ -81,7 +81,8 @@ def solve_lazily(
     """Solve ``problem`` (built by ``build_problem`` from the same arguments) with real transits.
 
     ``problem.weights`` is updated in place. With ``price_returns`` False the edges back to
-    vertex 0 keep their Dubins weights (a part of a bigger tour whose "end" is only a proxy).
+    vertex 0 keep their weights (a part of a bigger tour whose "end" is only a proxy, or a tour
+    that ends anywhere, whose returns weigh nothing).
     """
     entries, exits = entry_exit_arrays(passes)
     cells = np.repeat([p.cell_index for p in passes], 2)

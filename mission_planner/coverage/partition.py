@@ -94,8 +94,11 @@ def solve_in_parts(
     max_part: int = PART_MAX_PASSES,
     progress: ProgressCallback | None = None,
     transits: TransitModel | None = None,
+    closed: bool = True,
 ) -> tuple[tuple[TourStep, ...], float]:
     """Tour steps over all passes, solved part by part, and the solve time in seconds.
+
+    A tour that is not ``closed`` ends in the last part wherever its last pass ends.
 
     A ``graph`` reduction applies to each part's own graph (``specified`` then alternates
     directions within each part).
@@ -111,15 +114,15 @@ def solve_in_parts(
     for rank, k in enumerate(order):
         part = parts[k]
         sub = [passes[int(i)] for i in part]
-        end = tuple(centroids[order[rank + 1]]) if rank + 1 < len(order) else start_xy
-        problem = build_problem(sub, here, turn_radius_m, end_xy=end)
+        last = rank + 1 == len(order)
+        end = start_xy if last else tuple(centroids[order[rank + 1]])
+        problem = build_problem(sub, here, turn_radius_m, end_xy=end, closed=closed or not last)
         if graph != "complete":
             problem = reduce(problem, graph)
         share = max(time_limit_s * len(part) / len(passes), 0.5)
         if transits is None:
             solution = solve(problem, solver, time_limit_s=share, seed=seed)
         else:
-            last = rank + 1 == len(order)
             solution, _ = solve_lazily(
                 problem,
                 sub,
@@ -128,7 +131,7 @@ def solve_in_parts(
                 transits,
                 lambda p, t: solve(p, solver, time_limit_s=t, seed=seed),
                 share,
-                price_returns=last,
+                price_returns=last and closed,
             )
         for step in steps_from_tour(solution.tour):
             steps.append(TourStep(int(part[step.pass_index]), step.reverse))
@@ -140,9 +143,17 @@ def solve_in_parts(
 
 
 def transit_lower_bound(
-    passes: list[Pass], start_xy: tuple[float, float], turn_radius_m: float, k: int = 16
+    passes: list[Pass],
+    start_xy: tuple[float, float],
+    turn_radius_m: float,
+    k: int = 16,
+    *,
+    closed: bool = True,
 ) -> float:
-    """A valid lower bound on any tour's transit length (metres), in O(n k) memory."""
+    """A valid lower bound on any tour's transit length (metres), in O(n k) memory.
+
+    The way back to the start counts only for a ``closed`` tour.
+    """
     entries, exits = entry_exit_arrays(passes)
     n_v = len(entries)
     owner = np.arange(n_v) // 2
@@ -157,6 +168,9 @@ def transit_lower_bound(
     from_start = dubins_lengths(departure_poses(start_xy, entries), entries, turn_radius_m)
     best_entry = np.minimum(np.minimum(d.min(axis=1), beyond), from_start)
     per_pass = best_entry.reshape(-1, 2).min(axis=1)
+    if not closed:
+        bound = float(per_pass.sum())
+        return bound if math.isfinite(bound) else 0.0
     sx, sy = start_xy
     home = np.column_stack(
         [np.full(n_v, sx), np.full(n_v, sy), np.arctan2(sy - exits[:, 1], sx - exits[:, 0])]

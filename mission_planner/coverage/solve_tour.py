@@ -49,8 +49,10 @@ def solve_tour(
     progress: ProgressCallback | None = None,
     dense_max_passes: int = DENSE_MAX_PASSES,
     transits: TransitModel | None = None,
+    closed: bool = True,
 ) -> SolvedTour:
-    """The shortest tour the solver finds from ``start_xy`` over every pass and back.
+    """The shortest tour the solver finds from ``start_xy`` over every pass and back (or, not
+    ``closed``, ending wherever its last pass ends).
 
     With ``transits`` the edges the tour uses are priced by that model (lazy evaluation, see
     :mod:`.lazy`) until the tour uses only real transit lengths.
@@ -60,7 +62,7 @@ def solve_tour(
     for any reduction of it.
     """
     t0 = time.perf_counter()
-    bound = transit_lower_bound(passes, start_xy, turn_radius_m)
+    bound = transit_lower_bound(passes, start_xy, turn_radius_m, closed=closed)
     start = Pose(start_xy[0], start_xy[1], 0.0)
     if len(passes) > dense_max_passes:
         steps, seconds = solve_in_parts(
@@ -74,12 +76,13 @@ def solve_tour(
             progress=progress,
             transits=transits,
             max_part=min(PART_MAX_PASSES, dense_max_passes),  # no part above the dense limit
+            closed=closed,
         )
         drive = None if transits is None else transits.path
-        path = tour_to_path(Tour(start, steps, 0.0), passes, turn_radius_m, drive)
-        tour = Tour(start, steps, path.transit_length_m, "feasible", bound)
+        path = tour_to_path(Tour(start, steps, 0.0, closed=closed), passes, turn_radius_m, drive)
+        tour = Tour(start, steps, path.transit_length_m, "feasible", bound, closed)
         return SolvedTour(tour, solver, "parts", seconds)
-    problem = build_problem(passes, start_xy, turn_radius_m)
+    problem = build_problem(passes, start_xy, turn_radius_m, closed=closed)
     if graph != "complete":
         problem = reduce(problem, graph)
 
@@ -92,7 +95,14 @@ def solve_tour(
             solution = solve_once(problem, time_limit_s)
         else:
             solution, lazy = solve_lazily(
-                problem, passes, start_xy, None, transits, solve_once, time_limit_s
+                problem,
+                passes,
+                start_xy,
+                None,
+                transits,
+                solve_once,
+                time_limit_s,
+                price_returns=closed,
             )
     except SolverGaveUp as exc:
         if graph == "complete":
@@ -109,8 +119,9 @@ def solve_tour(
     steps = steps_from_tour(solution.tour)
     transit = solution.cost
     if transits is not None:  # the last round's weights may still hold unpriced Dubins lengths
-        transit = tour_to_path(Tour(start, steps, 0.0), passes, turn_radius_m, transits.path)
+        drive = transits.path
+        transit = tour_to_path(Tour(start, steps, 0.0, closed=closed), passes, turn_radius_m, drive)
         transit = transit.transit_length_m
-    tour = Tour(start, steps, transit, status, bound)
+    tour = Tour(start, steps, transit, status, bound, closed)
     seconds = solution.solve_time_s if lazy is None else time.perf_counter() - t0
     return SolvedTour(tour, solution.solver, "dense", seconds, lazy)

@@ -11,6 +11,14 @@ length per square metre given up, greedily:
 * drop a short pass: saves its length plus a turn (the U-turn into it when it is the edge of
   its cell; inside a cell, two U-turns less and one double-width turn more).
 
+Once a tour is known, :meth:`Trimmer.trim` can trim again from the exact passes with the
+tour's U-turns in the score (:func:`tour_turns`). A U-turn from one pass end into the
+neighbouring pass, driven the other way, is as long as the ends are apart along the sweep plus
+a constant (exact for Dubins when the passes are at least two turn radii apart), so cutting the
+end that sticks out saves its length twice, in coverage and in the turn, and cutting the one
+that is already short of its neighbour saves nothing. Trimming without the tour spends part of
+its budget on the second kind.
+
 Area model. Only pass ends (down to ``DEEP_SWATHS`` and a half past where the mid line enters
 the lake) and short passes change, so the lake is sampled there alone: lattice points every
 ``GRID_FRACTION`` x swath in the passes' own frame, kept where they fall inside the lake. Each
@@ -26,26 +34,44 @@ from __future__ import annotations
 
 import dataclasses
 import heapq
+import itertools
 import math
 from collections.abc import Sequence
 
 import numpy as np
 import shapely
+from numba import njit
 from scipy.spatial import cKDTree
 from shapely.geometry import MultiLineString, MultiPolygon, Polygon
 
 from mission_planner.coverage.dubins import dubins_lengths
-from mission_planner.coverage.types import Pass, Path
+from mission_planner.coverage.graph import arrival_pose, departure_pose
+from mission_planner.coverage.types import Pass, Path, Pose, Tour
 from mission_planner.errors import InvalidOption
 from mission_planner.verify import lines_coverage, pass_lines, path_lines
 
-__all__ = ["GRID_FRACTION", "check_coverage_target", "passes_coverage", "trim_passes"]
+__all__ = [
+    "GRID_FRACTION",
+    "Trimmer",
+    "Turns",
+    "check_coverage_target",
+    "passes_coverage",
+    "tour_turns",
+    "trim_passes",
+]
 
 #: Lattice spacing of the area model, as a fraction of the swath.
 GRID_FRACTION = 0.1
 #: Share of the verified spare area the first greedy run may spend; the rest absorbs the
 #: model's error.
 BUDGET_MARGIN = 0.9
+#: Share of a U-turn's change a cut of one of its two ends is credited with. Cutting both ends
+#: of a turn alike saves their length and leaves the turn as it was, but each cut alone would
+#: lengthen it by what it saves: with full credit neither is ever made. Half credit makes the
+#: pair of cuts pay, and the end that sticks out still pays one and a half times its length.
+TURN_SHARE = 0.5
+#: Share of the spare area a later trim may spend once the first has measured the model's error.
+LEARNED_MARGIN = 0.97
 #: Budget factor after a trimmed set fails verification, and how many tries before giving up.
 BACKOFF = 0.6
 MAX_TRIES = 6
@@ -94,27 +120,129 @@ def trim_passes(
     direction change; others (shoreline passes) are kept and count as cover. When no trimmed set
     verifies, or the untrimmed passes leave no spare area, the passes come back unchanged.
     """
-    target = check_coverage_target(target)
-    if target >= 1.0 or not passes:
-        return list(passes)
-    spare = passes_coverage(passes, lake, swath_width_m) - target
-    if spare <= 0.0:
-        return list(passes)
-    model = _Model(list(passes), lake, swath_width_m, turn_radius_m)
-    if not model.movable.any():
-        return list(passes)
-    budget = BUDGET_MARGIN * spare * float(lake.area)
-    for _ in range(MAX_TRIES):
-        out = model.trimmed(model.greedy(budget))
-        if passes_coverage(out, lake, swath_width_m) >= target:
-            return out
-        budget *= BACKOFF
-    return list(passes)
+    return Trimmer(passes, lake, swath_width_m, turn_radius_m, target).trim()[0]
 
 
-def _ramp(x: np.ndarray, g: float) -> np.ndarray:
-    """Fraction of a lattice cell (side g, centre at x = 0) on the covered side of a cap."""
-    return np.minimum(np.maximum(x * (1.0 / g) + 0.5, 0.0), 1.0)
+@dataclasses.dataclass(frozen=True)
+class Turns:
+    """The U-turns of a tour, by pass end: ``partner[i, end]`` is the pass the tour turns into
+    (or out of) at that end of pass i (-1: none), ``partner_end`` which end of it; and
+    ``drop_gain[i]``, the transit the tour saves by going straight past pass i (nan: pass i
+    is not on it)."""
+
+    partner: np.ndarray
+    partner_end: np.ndarray
+    drop_gain: np.ndarray
+
+
+class Trimmer:
+    """One lake's trim model, built once, trimmed as often as asked (with or without a tour)."""
+
+    def __init__(
+        self,
+        passes: Sequence[Pass],
+        lake: MultiPolygon | Polygon,
+        swath_width_m: float,
+        turn_radius_m: float,
+        target: float,
+    ) -> None:
+        self.passes = list(passes)
+        self.lake = lake
+        self.swath = swath_width_m
+        self.target = check_coverage_target(target)
+        self.model: _Model | None = None
+        self.spare_m2 = 0.0  # area the target lets go, verified on the exact passes
+        self.error = 1.0  # area really lost per square metre the model counts, once measured
+        if self.target >= 1.0 or not self.passes:
+            return
+        full = passes_coverage(self.passes, lake, swath_width_m)
+        self.full = full
+        if full <= self.target:
+            return
+        model = _Model(self.passes, lake, swath_width_m, turn_radius_m)
+        if model.movable.any():
+            self.model = model
+            self.spare_m2 = (full - self.target) * float(lake.area)
+
+    def trim(
+        self, turns: Turns | None = None, dropped: Sequence[int] = ()
+    ) -> tuple[list[Pass], list[int]]:
+        """The trimmed passes (renumbered) and, for each, its index among the exact passes.
+
+        ``turns`` (from :func:`tour_turns`) scores cuts by what they save on that tour too;
+        ``dropped`` passes (exact indices: those the tour does not drive) stay dropped.
+        """
+        untouched = (list(self.passes), list(range(len(self.passes))))
+        if self.model is None:
+            return untouched
+        # the first trim keeps a margin for the model's error; later ones know it
+        margin = BUDGET_MARGIN if self.error == 1.0 else LEARNED_MARGIN
+        budget = margin * self.spare_m2 / self.error
+        for _ in range(MAX_TRIES):
+            state = self.model.greedy(budget, turns, dropped)
+            out, kept = self.model.trimmed(state)
+            covered = passes_coverage(out, self.lake, self.swath)
+            if covered >= self.target:
+                lost = (self.full - covered) * float(self.lake.area)
+                if state.spent > 0.01 * self.spare_m2 and lost > 0.0:
+                    self.error = lost / state.spent
+                return out, kept
+            budget *= BACKOFF
+        return untouched
+
+
+def tour_turns(
+    tour: Tour, passes: Sequence[Pass], kept: Sequence[int], trimmer: Trimmer, radius: float
+) -> Turns | None:
+    """The U-turns of a tour over trimmed ``passes`` (``kept``: their exact indices), by the
+    exact passes' ends: a transit from one movable pass's end into the next pass's end on the
+    same side, driven the other way, at most one and a half swaths across. And each pass's
+    drop gain: the Dubins transits into and out of it less the one that would skip it."""
+    model = trimmer.model
+    if model is None:
+        return None
+    steps = tour.steps
+    n = len(model.passes)
+    partner = np.full((n, 2), -1, dtype=np.int64)
+    partner_end = np.zeros((n, 2), dtype=np.int64)
+    for s, t in itertools.pairwise(steps):
+        i, j = kept[s.pass_index], kept[t.pass_index]
+        if not (model.movable[i] and model.movable[j]):
+            continue
+        out_dir = model.unit[i] * (-1.0 if s.reverse else 1.0)
+        in_dir = model.unit[j] * (-1.0 if t.reverse else 1.0)
+        end_i = model.end_towards(i, out_dir)
+        end_j = model.end_towards(j, -in_dir)
+        across = abs(model.u[i] - model.u[j])
+        if out_dir @ in_dir < -0.99 and end_i == end_j and across <= 3.0 * model.h:
+            partner[i, end_i], partner_end[i, end_i] = j, end_j
+            partner[j, end_j], partner_end[j, end_j] = i, end_i
+    drop_gain = np.full(n, np.nan)
+    drop_gain[[kept[s.pass_index] for s in steps]] = _skip_gains(tour, passes, radius)
+    return Turns(partner, partner_end, drop_gain)
+
+
+def _skip_gains(tour: Tour, passes: Sequence[Pass], radius: float) -> np.ndarray:
+    """For each step of the tour: Dubins into it + out of it - from its predecessor straight to
+    its successor (the start point at either end; nothing after the last of an open tour)."""
+    entries = np.array([passes[s.pass_index].entry(s.reverse).as_array() for s in tour.steps])
+    exits = np.array([passes[s.pass_index].exit(s.reverse).as_array() for s in tour.steps])
+    m = len(entries)
+    start = (tour.start.x_m, tour.start.y_m)
+    before = np.vstack([departure_pose(start, Pose(*entries[0])).as_array(), exits[:-1]])
+    after = np.vstack([entries[1:], arrival_pose(Pose(*exits[-1]), start).as_array()])
+    into = dubins_lengths(before, entries, radius)
+    out = dubins_lengths(exits, after, radius)
+    skip_from = before.copy()
+    skip_from[0] = departure_pose(start, Pose(*after[0])).as_array()
+    skip_to = after.copy()
+    skip_to[-1] = arrival_pose(Pose(*before[-1]), start).as_array()
+    skip = dubins_lengths(skip_from, skip_to, radius)
+    if not tour.closed:
+        out[-1], skip[-1] = 0.0, 0.0
+    if m == 1:
+        skip[0] = 0.0
+    return into + out - skip
 
 
 @dataclasses.dataclass(frozen=True)
@@ -133,6 +261,7 @@ class _State:
     bottom: np.ndarray
     top: np.ndarray
     dropped: np.ndarray
+    spent: float = 0.0  # area given up, as the model counts it (m^2)
 
 
 class _Model:
@@ -174,6 +303,16 @@ class _Model:
         self.lo, self.hi = np.minimum(va, vb), np.maximum(va, vb)
         self.u = 0.5 * (a + b) @ nrm
         self.length = self.hi - self.lo
+
+    def end_towards(self, i: int, direction: np.ndarray) -> int:
+        """The end of pass i that lies in ``direction`` (a unit vector along the pass)."""
+        return _TOP if float(direction @ self.e) > 0.0 else _BOTTOM
+
+    def _end_v(self, i: int, kind: int, state: _State) -> float:
+        """Where that end of pass i lies along the sweep, as cut so far."""
+        if kind == _TOP:
+            return float(self.hi[i] - state.top[i])
+        return float(self.lo[i] + state.bottom[i])
 
     def _zones(self, lake: MultiPolygon | Polygon) -> None:
         """How deep each end may be cut, measured from where the mid line enters the lake."""
@@ -230,14 +369,16 @@ class _Model:
         self.idx: list[np.ndarray] = [np.zeros(0, np.int64)] * n
         self.tau: list[np.ndarray] = [np.zeros((0, 2))] * n
         self.count = np.zeros(len(self.xy), dtype=np.int64)
-        self.near_end: list[tuple[np.ndarray, np.ndarray]] = [(np.zeros(0, np.int64),) * 2] * n
+        # per pass end: the samples its cut can reach, as (ids, tau) ready for the kernels
+        empty = (np.zeros(0, np.int64), np.zeros((0, 2)))
+        self.end_samples: list[tuple[tuple[np.ndarray, np.ndarray], ...]] = [(empty, empty)] * n
         for i in np.flatnonzero(self.movable):
             self.idx[i], self.tau[i] = self._stadium(i)
             np.add.at(self.count, self.idx[i], 1)
             reach = self.depth[i] + self.g  # samples an end's cut can reach, per end
-            self.near_end[i] = (
-                np.flatnonzero(self.tau[i][:, _TOP] < reach[_TOP]),
-                np.flatnonzero(self.tau[i][:, _BOTTOM] < reach[_BOTTOM]),
+            near = [np.flatnonzero(self.tau[i][:, end] < reach[end]) for end in (_TOP, _BOTTOM)]
+            self.end_samples[i] = tuple(
+                (self.idx[i][s], np.ascontiguousarray(self.tau[i][s])) for s in near
             )
         self._fixed_cover(passes)
 
@@ -277,65 +418,64 @@ class _Model:
 
     # ---------------------------------------------------------------------------- greedy
 
-    def _ends(self, i: int, state: _State, sub: np.ndarray | None = None) -> np.ndarray:
-        """(m, 2): share of pass i's sample cells (``sub`` of them) inside its two caps."""
-        cut = np.array([state.top[i], state.bottom[i]])
-        tau = self.tau[i] if sub is None else self.tau[i][sub]
-        return _ramp(tau - cut[None, :], self.g)
-
-    def _fraction(self, i: int, state: _State, sub: np.ndarray | None = None) -> np.ndarray:
-        """Share of each of pass i's sample cells (``sub`` of them) that it covers."""
-        ends = self._ends(i, state, sub)
-        return ends[:, 0] * ends[:, 1]
-
-    def _option(self, i: int, kind: int, state: _State, budget: float) -> _Move | None:
-        """Pass i's best move of this kind within the budget, if it has one."""
+    def _option(
+        self, i: int, kind: int, state: _State, budget: float, turns: Turns | None = None
+    ) -> _Move | None:
+        """Pass i's best move of this kind within the budget, if it has one (with ``turns``,
+        counting what a cut saves or costs in the U-turn at that end)."""
         if state.dropped[i] or not self.movable[i]:
             return None
+        top, bottom = float(state.top[i]), float(state.bottom[i])
         if kind == _DROP:
             if not self.droppable[i]:
                 return None
-            f = self._fraction(i, state)
-            loss = self.cell * float(f[self.count[self.idx[i]] == 1].sum())
-            saved = self.length[i] - state.top[i] - state.bottom[i] + self.gain[i]
+            loss = self.cell * _sole_cover(
+                self.tau[i], self.idx[i], self.count, top, bottom, self.g
+            )
+            gain = self.gain[i]
+            if turns is not None and math.isfinite(turns.drop_gain[i]):
+                gain = max(float(turns.drop_gain[i]), 0.0)
+            saved = self.length[i] - top - bottom + gain
             if loss > budget:
                 return None
             return _Move(float(_score(saved, loss, self.cell)), 0.0, loss)
-        cuts = (state.top, state.bottom)
-        here, other = cuts[kind][i], cuts[1 - kind][i]
+        here, other = (top, bottom) if kind == _TOP else (bottom, top)
         cap = min(self.depth[i, kind], self.length[i] - other - MIN_LENGTH_M)
         if cap <= here + 1e-9:
             return None
-        step = self.g
-        count = min(math.ceil((cap - here) / step), _MAX_LEVELS)  # longer cuts: several moves
-        levels = np.minimum(here + step * np.arange(1, count + 1), cap)
-        saved = levels - here
-        sub = self.near_end[i][kind]
-        ends = self._ends(i, state, sub)
-        live = (self.count[self.idx[i][sub]] == 1) & (ends[:, 0] * ends[:, 1] > 0.0)
-        now, rest = ends[live, kind], ends[live, 1 - kind]
-        tau = self.tau[i][sub, kind][live]
-        after = _ramp(tau[None, :] - levels[:, None], self.g)
-        loss = self.cell * ((now[None, :] - after) * rest[None, :]).sum(axis=1)
-        score = np.where(loss <= budget, _score(saved, loss, self.cell), -np.inf)
-        j = int(np.argmax(score))
-        if not np.isfinite(score[j]):
+        other_v = math.nan  # where the U-turn partner's end lies along the sweep, if any
+        if turns is not None:
+            j = int(turns.partner[i, kind])
+            if j >= 0 and not state.dropped[j]:
+                other_v = self._end_v(j, int(turns.partner_end[i, kind]), state)
+        ids, tau = self.end_samples[i][kind]
+        score, cut, loss = _best_cut(
+            tau, ids, self.count, kind, top, bottom, cap, self.g, _MAX_LEVELS,
+            self.cell, budget, self._end_v(i, kind, state), other_v,
+        )  # fmt: skip
+        if not math.isfinite(score):
             return None
-        return _Move(float(score[j]), float(levels[j]), float(loss[j]))
+        return _Move(score, cut, loss)
 
     def _apply(self, i: int, kind: int, cut: float, state: _State) -> None:
+        top, bottom = float(state.top[i]), float(state.bottom[i])
         if kind == _DROP:
             state.dropped[i] = True
-            gone = self.idx[i][self._fraction(i, state) > 0.0]
-        else:
-            sub = self.near_end[i][kind]  # only samples near this end can change
-            before = self._fraction(i, state, sub) > 0.0
-            (state.top, state.bottom)[kind][i] = cut
-            gone = self.idx[i][sub[before & ~(self._fraction(i, state, sub) > 0.0)]]
-        np.subtract.at(self.count, gone, 1)
+            _uncover(self.tau[i], self.idx[i], self.count, top, bottom, top, bottom, self.g)
+            return
+        ids, tau = self.end_samples[i][kind]  # only samples near this end can change
+        new_top, new_bottom = (cut, bottom) if kind == _TOP else (top, cut)
+        _uncover(tau, ids, self.count, top, bottom, new_top, new_bottom, self.g, kind)
+        (state.top, state.bottom)[kind][i] = cut
 
-    def greedy(self, budget: float) -> _State:
-        """Moves by metres saved per square metre given up, lazily re-scored, within budget."""
+    def greedy(
+        self, budget: float, turns: Turns | None = None, dropped: Sequence[int] = ()
+    ) -> _State:
+        """Moves by metres saved per square metre given up, lazily re-scored, within budget.
+
+        With ``turns`` a cut changes what its U-turn partner's end would save, so that end is
+        scored again at once (its score may rise, which the lazy queue alone would miss).
+        """
         n = len(self.passes)
         state = _State(np.zeros(n), np.zeros(n), np.zeros(n, dtype=bool))
         saved_count = self.count.copy()
@@ -347,18 +487,23 @@ class _Model:
             nonlocal tick
             for kind in kinds:
                 version[i, kind] += 1
-                opt = self._option(i, kind, state, budget)
+                opt = self._option(i, kind, state, budget, turns)
                 if opt is not None:
                     heapq.heappush(heap, (-opt.score, tick, i, kind, int(version[i, kind])))
                     tick += 1
 
-        for i in np.flatnonzero(self.movable):
+        for i in dropped:  # given up first, whatever they cost
+            loss = self._option(int(i), _DROP, state, math.inf)
+            self._apply(int(i), _DROP, 0.0, state)
+            state.spent += 0.0 if loss is None else loss.loss
+        budget -= state.spent
+        for i in np.flatnonzero(self.movable & ~state.dropped):
             offer(int(i), (_TOP, _BOTTOM, _DROP))
         while heap:
             _, _, i, kind, ver = heapq.heappop(heap)
             if ver != version[i, kind]:
                 continue
-            opt = self._option(i, kind, state, budget)
+            opt = self._option(i, kind, state, budget, turns)
             if opt is None:
                 continue
             rival = -heap[0][0] if heap else -math.inf
@@ -368,19 +513,25 @@ class _Model:
                 continue
             self._apply(i, kind, opt.cut, state)
             budget -= opt.loss
+            state.spent += opt.loss
             # The other end's samples are its own unless the pass is short (sampled whole);
             # its stale entry is re-scored when it comes up anyway.
             again = (_TOP, _BOTTOM, _DROP) if self.droppable[i] else (kind,)
             offer(i, () if kind == _DROP else again)
+            if turns is not None and kind != _DROP and turns.partner[i, kind] >= 0:
+                offer(int(turns.partner[i, kind]), (int(turns.partner_end[i, kind]),))
         self.count = saved_count
         return state
 
-    def trimmed(self, state: _State) -> list[Pass]:
-        """The passes with the state's cuts applied, dropped ones left out, renumbered."""
+    def trimmed(self, state: _State) -> tuple[list[Pass], list[int]]:
+        """The passes with the state's cuts applied, dropped ones left out, renumbered; and the
+        index each had."""
         out: list[Pass] = []
+        kept: list[int] = []
         for i, p in enumerate(self.passes):
             if state.dropped[i]:
                 continue
+            kept.append(i)
             low, high = state.bottom[i], state.top[i]
             if not self.movable[i] or (low == 0.0 and high == 0.0):
                 out.append(dataclasses.replace(p, index=len(out)))
@@ -393,7 +544,7 @@ class _Model:
                     p, index=len(out), a=(float(a[0]), float(a[1])), b=(float(b[0]), float(b[1]))
                 )
             )
-        return out
+        return out, kept
 
 
 def _unique_rows(mk: np.ndarray) -> np.ndarray:
@@ -431,3 +582,83 @@ def _u_turns(offsets_m: np.ndarray, radius: float) -> np.ndarray:
     a = np.column_stack([np.zeros(k), np.zeros(k), np.full(k, math.pi / 2)])
     b = np.column_stack([offsets_m, np.zeros(k), np.full(k, -math.pi / 2)])
     return dubins_lengths(a, b, radius)
+
+
+# ---------------------------------------------------------------------------- kernels
+# The greedy scores tens of thousands of moves on a hundred or so samples each: numpy's call
+# overhead was most of its time (measured on Lake Murray ne10m: 70 us a move), so the sample
+# loops run compiled. A sample cell's covered share at one end is the ramp of how far the cap
+# reaches past the cell's centre, clipped to [0, 1].
+
+
+@njit(cache=True, inline="always")
+def _ramp(x: float, inv_g: float) -> float:  # pragma: no cover - compiled
+    return min(max(x * inv_g + 0.5, 0.0), 1.0)
+
+
+@njit(cache=True)
+def _best_cut(
+    tau, ids, count, kind, top, bottom, cap, g, max_levels, cell, budget, here_v, other_v
+):  # pragma: no cover - compiled
+    """(score, cut, loss) of the best deeper cut of one end, one lattice step at a time up to
+    ``max_levels`` steps or ``cap``; score -inf if none saves length within the budget. The
+    area lost is that of samples no other pass covers; with a U-turn partner end at
+    ``other_v`` (nan: none) the turn's change counts in the length saved."""
+    inv = 1.0 / g
+    here = top if kind == 0 else bottom
+    n_levels = min(math.ceil((cap - here) / g), max_levels)
+    loss = np.zeros(n_levels)
+    for s in range(len(ids)):
+        if count[ids[s]] != 1:
+            continue
+        e_top = _ramp(tau[s, 0] - top, inv)
+        e_bottom = _ramp(tau[s, 1] - bottom, inv)
+        if e_top * e_bottom <= 0.0:
+            continue
+        now, rest = (e_top, e_bottom) if kind == 0 else (e_bottom, e_top)
+        t = tau[s, kind]
+        for k in range(n_levels):
+            level = min(here + g * (k + 1), cap)
+            loss[k] += (now - _ramp(t - level, inv)) * rest
+    best, best_cut, best_loss = -np.inf, 0.0, 0.0
+    sign = -1.0 if kind == 0 else 1.0
+    for k in range(n_levels):
+        level = min(here + g * (k + 1), cap)
+        lost = cell * loss[k]
+        saved = level - here
+        if not math.isnan(other_v):
+            moved = here_v + sign * saved
+            saved += TURN_SHARE * (abs(here_v - other_v) - abs(moved - other_v))
+        if lost > budget or saved <= 0.0:
+            continue
+        score = saved / (lost + 1e-9 * cell)
+        if score > best:
+            best, best_cut, best_loss = score, level, lost
+    return best, best_cut, best_loss
+
+
+@njit(cache=True)
+def _sole_cover(tau, ids, count, top, bottom, g):  # pragma: no cover - compiled
+    """Sample cells (in cell units) that only this pass covers, as far as it covers them."""
+    inv = 1.0 / g
+    total = 0.0
+    for s in range(len(ids)):
+        if count[ids[s]] == 1:
+            total += _ramp(tau[s, 0] - top, inv) * _ramp(tau[s, 1] - bottom, inv)
+    return total
+
+
+@njit(cache=True)
+def _uncover(tau, ids, count, top, bottom, new_top, new_bottom, g, kind=-1):  # pragma: no cover
+    """Take the pass off the count of every sample it covered and no longer does (a drop:
+    ``kind`` -1, every sample it covered)."""
+    inv = 1.0 / g
+    for s in range(len(ids)):
+        before = _ramp(tau[s, 0] - top, inv) * _ramp(tau[s, 1] - bottom, inv) > 0.0
+        if not before:
+            continue
+        if kind >= 0:
+            after = _ramp(tau[s, 0] - new_top, inv) * _ramp(tau[s, 1] - new_bottom, inv)
+            if after > 0.0:
+                continue
+        count[ids[s]] -= 1

@@ -14,6 +14,7 @@ import numpy as np
 
 __all__ = [
     "COVERAGE",
+    "FINISHES",
     "TRANSIT",
     "Arc",
     "Cell",
@@ -31,6 +32,8 @@ __all__ = [
 Kind = Literal["coverage", "transit"]
 COVERAGE: Kind = "coverage"
 TRANSIT: Kind = "transit"
+#: Where a tour may end: back at its start, or wherever its last pass ends.
+FINISHES = ("start", "anywhere")
 
 
 def _check_finite(name: str, *values: float) -> None:
@@ -282,10 +285,14 @@ class TourStep:
 
 @dataclass(frozen=True)
 class Tour:
-    """The solver's answer: passes in order with directions, from and back to ``start``."""
+    """The solver's answer: passes in order with directions, from ``start`` and back to it.
+
+    A tour that is not ``closed`` ends where its last pass ends (``--finish anywhere``).
+    """
 
     start: Pose
     steps: tuple[TourStep, ...]
     transit_length_m: float
     status: Literal["optimal", "feasible"] = "feasible"
     lower_bound_m: float | None = None
+    closed: bool = True

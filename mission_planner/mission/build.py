@@ -193,6 +193,7 @@ def build_items(
     final_heading_rad: float | None = None,
     home_alt_m: float = 0.0,
     pass_markers: bool = False,
+    hold_lonlat: tuple[float, float] | None = None,
 ) -> list[MissionItem]:
     """The item list for one track: home, vehicle preamble, waypoints, sensor and end items.
 
@@ -200,6 +201,7 @@ def build_items(
     +easting) orients a plane's landing approach when ``land_heading_deg`` is not given.
     ``pass_markers`` puts a JUMP_TAG at each pass start and end (camera triggers already mark
     them), so the mission itself says which legs are passes (see ``mission.markers``).
+    A "hold" end holds at ``hold_lonlat`` (default: home).
     """
     if camera_trigger_m is not None and not (
         math.isfinite(camera_trigger_m) and camera_trigger_m > 0
@@ -270,12 +272,13 @@ def build_items(
         add(MavCmd.NAV_RETURN_TO_LAUNCH, MavFrame.MISSION)
     elif end == "hold":
         radius = profile.turn_radius_m if profile.name == "plane" else 0.0
+        hold_lon, hold_lat = home_lonlat if hold_lonlat is None else hold_lonlat
         add(
             MavCmd.NAV_LOITER_UNLIM,
             frame,
             (0.0, 0.0, radius, 0.0),
-            _q_deg(home_lat),
-            _q_deg(home_lon),
+            _q_deg(hold_lat),
+            _q_deg(hold_lon),
             alt,
         )
     elif end == "land":
@@ -394,12 +397,14 @@ def build_mission(
     ``home_lonlat`` is the launch point (lon, lat in degrees), written as item 0. ``max_items``
     overrides the profile's limit (``--max-items``). Plane missions take off at home, fly the
     path at ``profile.altitude_m`` and end as ``profile.end`` says (a landing approach along
-    ``land_heading_deg``, compass degrees, or along the path's last heading).
+    ``land_heading_deg``, compass degrees, or along the path's last heading). A "hold" end
+    holds where the path ends (home, unless the tour finished elsewhere).
     """
     limit = profile.max_items if max_items is None else max_items
     if limit < 2:
         raise InvalidOption(f"--max-items must be >= 2, got {limit}")
     points = track_points(path, arc_tolerance_m)
+    end_lon, end_lat = to_lonlat(points.xy_m[-1:, 0], points.xy_m[-1:, 1])
     items = build_items(
         points,
         to_lonlat,
@@ -410,6 +415,7 @@ def build_mission(
         final_heading_rad=path.end.heading_rad,
         home_alt_m=home_alt_m,
         pass_markers=pass_markers,
+        hold_lonlat=(float(np.asarray(end_lon)[0]), float(np.asarray(end_lat)[0])),
     )
     check_item_limit(len(items), limit, arc_tolerance_m=arc_tolerance_m)
     return Mission(

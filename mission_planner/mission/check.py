@@ -14,6 +14,7 @@ that loses a piece all show up as share not covered.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -38,6 +39,7 @@ __all__ = [
     "fleet_share_coverage",
     "mission_track_xy",
     "share_coverage",
+    "track_inside",
 ]
 
 FromLonLat = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
@@ -74,6 +76,31 @@ def mission_track_xy(mission: Mission, from_lonlat: FromLonLat) -> np.ndarray:
     lat, lon = np.array(pts, dtype=float).T
     x, y = from_lonlat(lon, lat)
     return np.column_stack([np.asarray(x, float), np.asarray(y, float)])
+
+
+def track_inside(
+    mission: Mission,
+    from_lonlat: FromLonLat,
+    region: Polygon | MultiPolygon,
+    spacing_m: float = 1.0,
+) -> tuple[float, tuple[float, float] | None]:
+    """Share of the mission's track (:func:`mission_track_xy`: straight from place to place,
+    home again on RTL) inside ``region``, sampled every ``spacing_m``; and the first sample
+    outside it (metres), if any."""
+    xy = mission_track_xy(mission, from_lonlat)
+    if len(xy) < 2:
+        return 1.0, None
+    samples = [xy[:1]]
+    for a, b in itertools.pairwise(xy):
+        k = max(1, int(np.ceil(np.hypot(*(b - a)) / spacing_m)))
+        samples.append(a + (b - a) * (np.arange(1, k + 1) / k)[:, None])
+    points = np.concatenate(samples)
+    shapely.prepare(region)
+    inside = shapely.contains_xy(region, points[:, 0], points[:, 1])
+    if inside.all():
+        return 1.0, None
+    first = points[int(np.argmin(inside))]
+    return float(inside.mean()), (float(first[0]), float(first[1]))
 
 
 def coverage_legs(

@@ -1,0 +1,81 @@
+"""A boat mission split into sorties goes out and back by water, and the items are checked so.
+
+The sample lake has two islands. A sortie's way out from the launch and back to it is driven
+straight from item to item; straight, it can cross an island (it did, before the sorties were
+routed by water: 115 m over land in the README's own command).
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+import pytest
+from shapely.geometry import LineString
+
+from mission_planner.cli import _refuse_missions_leaving_water, main
+from mission_planner.errors import InfeasiblePlan
+from mission_planner.geo import load_area
+from mission_planner.mission import get_profile, read_mission
+from mission_planner.mission.check import mission_track_xy, track_inside
+from mission_planner.mission.split import split_mission
+from mission_planner.planner import plan
+from tests.conftest import GEODATA
+
+SAMPLE = GEODATA / "sample_lake.geojson"
+ARGS = ["--vehicle", "boat", "--swath-width", "60", "--turn-radius", "25", "--time-limit", "1"]
+
+
+@pytest.fixture(scope="module")
+def boat_plan():
+    return plan(SAMPLE, swath_width=60, turn_radius=25, time_limit_s=1.0, vehicle="boat")
+
+
+def _launch(result):
+    start = result.tour.start
+    lon, lat = result.area.to_lonlat(np.array([start.x_m]), np.array([start.y_m]))
+    return float(lon[0]), float(lat[0])
+
+
+def test_cli_sorties_stay_in_safe_water(tmp_path):
+    out = tmp_path / "o"
+    assert main(["plan", str(SAMPLE), *ARGS, "--split", "--quiet", "--out", str(out)]) == 0
+    files = sorted(out.glob("mission_*.waypoints"))
+    assert len(files) >= 2
+    area = load_area(SAMPLE)  # the independent region: the lake given, less the 5 m margin
+    safe = area.polygon.buffer(-5.0).buffer(0.5)
+    for f in files:
+        inside, first = track_inside(read_mission(f), area.from_lonlat_xy, safe)
+        assert inside == 1.0 and first is None, f.name
+
+
+def test_straight_sortie_legs_would_cross_an_island_and_are_refused(boat_plan):
+    profile = get_profile("boat", turn_radius_m=25.0)
+    args = argparse.Namespace(arc_tolerance=0.3)
+    straight = split_mission(
+        boat_plan.path,
+        boat_plan.area.to_lonlat,
+        profile,
+        home_lonlat=_launch(boat_plan),
+        transit="straight",
+    )
+    by_water = split_mission(
+        boat_plan.path,
+        boat_plan.area.to_lonlat,
+        profile,
+        home_lonlat=_launch(boat_plan),
+        transit=boat_plan.transits.polyline,
+    )
+    lake = boat_plan.area.polygon
+    over_land = [
+        LineString(mission_track_xy(m, boat_plan.area.from_lonlat_xy)).difference(lake).length
+        for m in straight
+    ]
+    assert max(over_land) > 10.0  # the test means something: a straight way crosses land
+    with pytest.raises(InfeasiblePlan, match="straight legs leave safe water"):
+        _refuse_missions_leaving_water(
+            boat_plan, [(0, f"mission_{k}", m) for k, m in enumerate(straight, 1)], args
+        )
+    _refuse_missions_leaving_water(
+        boat_plan, [(0, f"mission_{k}", m) for k, m in enumerate(by_water, 1)], args
+    )
