@@ -245,15 +245,6 @@ def _skip_gains(tour: Tour, passes: Sequence[Pass], radius: float) -> np.ndarray
     return into + out - skip
 
 
-@dataclasses.dataclass(frozen=True)
-class _Move:
-    """One greedy move: its score, the new cut depth (0 for a drop), the area it gives up."""
-
-    score: float
-    cut: float
-    loss: float
-
-
 @dataclasses.dataclass
 class _State:
     """Greedy state: metres cut off each pass's bottom (low v) and top end, and drops."""
@@ -279,8 +270,8 @@ class _Model:
             return
         self._zones(lake)
         self._sample(lake)
-        self._cover(passes)
         self.gain = _drop_gains(passes, radius)
+        self._cover(passes)
 
     # -------------------------------------------------------------------------- geometry
 
@@ -307,12 +298,6 @@ class _Model:
     def end_towards(self, i: int, direction: np.ndarray) -> int:
         """The end of pass i that lies in ``direction`` (a unit vector along the pass)."""
         return _TOP if float(direction @ self.e) > 0.0 else _BOTTOM
-
-    def _end_v(self, i: int, kind: int, state: _State) -> float:
-        """Where that end of pass i lies along the sweep, as cut so far."""
-        if kind == _TOP:
-            return float(self.hi[i] - state.top[i])
-        return float(self.lo[i] + state.bottom[i])
 
     def _zones(self, lake: MultiPolygon | Polygon) -> None:
         """How deep each end may be cut, measured from where the mid line enters the lake."""
@@ -381,6 +366,42 @@ class _Model:
                 (self.idx[i][s], np.ascontiguousarray(self.tau[i][s])) for s in near
             )
         self._fixed_cover(passes)
+        self.arrays = self._kernel_arrays()
+
+    def _kernel_arrays(self) -> tuple:
+        """The model as the compiled greedy reads it: flags, sizes, and the samples of every
+        pass and of every pass end as offsets into flat arrays."""
+        n = len(self.passes)
+        sizes = np.array([len(self.idx[i]) for i in range(n)], dtype=np.int64)
+        p_off = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+        ends = [self.end_samples[i][k] for i in range(n) for k in (_TOP, _BOTTOM)]
+        e_sizes = np.array([len(ids) for ids, _ in ends], dtype=np.int64)
+        e_off = np.concatenate([[0], np.cumsum(e_sizes)]).astype(np.int64)
+
+        def flat(parts: list[np.ndarray], width: int) -> np.ndarray:
+            shape = (0, width) if width else (0,)
+            kept = [np.asarray(x).reshape((-1, width) if width else -1) for x in parts]
+            return np.ascontiguousarray(np.concatenate(kept)) if kept else np.zeros(shape)
+
+        return (
+            self.movable.astype(np.bool_),
+            self.droppable.astype(np.bool_),
+            np.ascontiguousarray(self.depth, dtype=float),
+            self.length.astype(float),
+            self.gain.astype(float),
+            self.lo.astype(float),
+            self.hi.astype(float),
+            p_off,
+            flat(self.idx, 0).astype(np.int64),
+            flat(self.tau, 2).astype(float),
+            e_off,
+            flat([ids for ids, _ in ends], 0).astype(np.int64),
+            flat([tau for _, tau in ends], 2).astype(float),
+            float(self.g),
+            float(self.cell),
+            _MAX_LEVELS,
+            MIN_LENGTH_M,
+        )
 
     def _stadium(self, i: int) -> tuple[np.ndarray, np.ndarray]:
         g, h = self.g, self.h
@@ -418,110 +439,22 @@ class _Model:
 
     # ---------------------------------------------------------------------------- greedy
 
-    def _option(
-        self, i: int, kind: int, state: _State, budget: float, turns: Turns | None = None
-    ) -> _Move | None:
-        """Pass i's best move of this kind within the budget, if it has one (with ``turns``,
-        counting what a cut saves or costs in the U-turn at that end)."""
-        if state.dropped[i] or not self.movable[i]:
-            return None
-        top, bottom = float(state.top[i]), float(state.bottom[i])
-        if kind == _DROP:
-            if not self.droppable[i]:
-                return None
-            loss = self.cell * _sole_cover(
-                self.tau[i], self.idx[i], self.count, top, bottom, self.g
-            )
-            gain = self.gain[i]
-            if turns is not None and math.isfinite(turns.drop_gain[i]):
-                gain = max(float(turns.drop_gain[i]), 0.0)
-            saved = self.length[i] - top - bottom + gain
-            if loss > budget:
-                return None
-            return _Move(float(_score(saved, loss, self.cell)), 0.0, loss)
-        here, other = (top, bottom) if kind == _TOP else (bottom, top)
-        cap = min(self.depth[i, kind], self.length[i] - other - MIN_LENGTH_M)
-        if cap <= here + 1e-9:
-            return None
-        other_v = math.nan  # where the U-turn partner's end lies along the sweep, if any
-        if turns is not None:
-            j = int(turns.partner[i, kind])
-            if j >= 0 and not state.dropped[j]:
-                other_v = self._end_v(j, int(turns.partner_end[i, kind]), state)
-        ids, tau = self.end_samples[i][kind]
-        score, cut, loss = _best_cut(
-            tau, ids, self.count, kind, top, bottom, cap, self.g, _MAX_LEVELS,
-            self.cell, budget, self._end_v(i, kind, state), other_v,
-        )  # fmt: skip
-        if not math.isfinite(score):
-            return None
-        return _Move(score, cut, loss)
-
-    def _apply(self, i: int, kind: int, cut: float, state: _State) -> None:
-        top, bottom = float(state.top[i]), float(state.bottom[i])
-        if kind == _DROP:
-            state.dropped[i] = True
-            _uncover(self.tau[i], self.idx[i], self.count, top, bottom, top, bottom, self.g)
-            return
-        ids, tau = self.end_samples[i][kind]  # only samples near this end can change
-        new_top, new_bottom = (cut, bottom) if kind == _TOP else (top, cut)
-        _uncover(tau, ids, self.count, top, bottom, new_top, new_bottom, self.g, kind)
-        (state.top, state.bottom)[kind][i] = cut
-
     def greedy(
         self, budget: float, turns: Turns | None = None, dropped: Sequence[int] = ()
     ) -> _State:
-        """Moves by metres saved per square metre given up, lazily re-scored, within budget.
-
-        With ``turns`` a cut changes what its U-turn partner's end would save, so that end is
-        scored again at once (its score may rise, which the lazy queue alone would miss).
+        """The greedy's answer within ``budget`` (m^2): metres cut off each end, drops, and the
+        area they cost as the model counts it (:func:`_greedy`, compiled). ``dropped`` passes
+        are given up first, whatever they cost; ``turns`` puts a tour's U-turns in the score.
         """
         n = len(self.passes)
-        state = _State(np.zeros(n), np.zeros(n), np.zeros(n, dtype=bool))
-        saved_count = self.count.copy()
-        version = np.zeros((n, 3), dtype=np.int64)
-        heap: list[tuple[float, int, int, int, int]] = []
-        tick = 0
-
-        def offer(i: int, kinds: tuple[int, ...]) -> None:
-            nonlocal tick
-            for kind in kinds:
-                version[i, kind] += 1
-                opt = self._option(i, kind, state, budget, turns)
-                if opt is not None:
-                    heapq.heappush(heap, (-opt.score, tick, i, kind, int(version[i, kind])))
-                    tick += 1
-
-        for i in dropped:  # given up first, whatever they cost
-            loss = self._option(int(i), _DROP, state, math.inf)
-            self._apply(int(i), _DROP, 0.0, state)
-            state.spent += 0.0 if loss is None else loss.loss
-        budget -= state.spent
-        for i in np.flatnonzero(self.movable & ~state.dropped):
-            offer(int(i), (_TOP, _BOTTOM, _DROP))
-        while heap:
-            _, _, i, kind, ver = heapq.heappop(heap)
-            if ver != version[i, kind]:
-                continue
-            opt = self._option(i, kind, state, budget, turns)
-            if opt is None:
-                continue
-            rival = -heap[0][0] if heap else -math.inf
-            if opt.score < rival:
-                heapq.heappush(heap, (-opt.score, tick, i, kind, ver))
-                tick += 1
-                continue
-            self._apply(i, kind, opt.cut, state)
-            budget -= opt.loss
-            state.spent += opt.loss
-            # The other end's samples are its own unless the pass is short (sampled whole);
-            # its stale entry is re-scored when it comes up anyway.
-            again = (_TOP, _BOTTOM, _DROP) if self.droppable[i] else (kind,)
-            offer(i, () if kind == _DROP else again)
-            if turns is not None and kind != _DROP and turns.partner[i, kind] >= 0:
-                offer(int(turns.partner[i, kind]), (int(turns.partner_end[i, kind]),))
-        self.count = saved_count
-        return state
+        forced = np.zeros(n, dtype=np.bool_)
+        forced[np.asarray(dropped, dtype=np.int64)] = True
+        if turns is None:
+            tour = (np.full((n, 2), -1, np.int64), np.zeros((n, 2), np.int64), self.gain, False)
+        else:
+            tour = (turns.partner, turns.partner_end, turns.drop_gain, True)
+        top, bottom, gone, spent = _greedy(float(budget), self.count, forced, self.arrays, tour)
+        return _State(bottom, top, gone, float(spent))
 
     def trimmed(self, state: _State) -> tuple[list[Pass], list[int]]:
         """The passes with the state's cuts applied, dropped ones left out, renumbered; and the
@@ -553,11 +486,6 @@ def _unique_rows(mk: np.ndarray) -> np.ndarray:
     span = int(mk[:, 1].max() - lo[1]) + 1
     key = np.unique((mk[:, 0] - lo[0]) * span + (mk[:, 1] - lo[1]))
     return np.column_stack([key // span + lo[0], key % span + lo[1]]).astype(np.int64)
-
-
-def _score(saved: np.ndarray | float, loss: np.ndarray | float, cell: float) -> np.ndarray:
-    """Metres saved per square metre given up; a free move ranks by the metres it saves."""
-    return np.asarray(saved) / (np.asarray(loss) + 1e-9 * cell)
 
 
 def _drop_gains(passes: list[Pass], radius: float) -> np.ndarray:
@@ -662,3 +590,137 @@ def _uncover(tau, ids, count, top, bottom, new_top, new_bottom, g, kind=-1):  # 
             if after > 0.0:
                 continue
         count[ids[s]] -= 1
+
+
+@njit(cache=True)
+def _end_v(i, kind, top, bottom, lo, hi):  # pragma: no cover - compiled
+    """Where that end of pass i lies along the sweep, as cut so far."""
+    return hi[i] - top[i] if kind == 0 else lo[i] + bottom[i]
+
+
+@njit(cache=True)
+def _option(i, kind, top, bottom, dropped, budget, count, m, t):  # pragma: no cover
+    """(score, cut, loss) of pass i's best move of this kind within the budget; score -inf if
+    it has none. ``m`` holds the model's arrays, ``t`` the tour's U-turns (see greedy)."""
+    (movable, droppable, depth, length, gain, lo, hi, p_off, p_ids, p_tau,
+     e_off, e_ids, e_tau, g, cell, max_levels, min_length) = m  # fmt: skip
+    partner, partner_end, drop_gain, use_turns = t
+    if dropped[i] or not movable[i]:
+        return -np.inf, 0.0, 0.0
+    cut_top, cut_bottom = top[i], bottom[i]
+    if kind == 2:
+        if not droppable[i]:
+            return -np.inf, 0.0, 0.0
+        a, b = p_off[i], p_off[i + 1]
+        loss = cell * _sole_cover(p_tau[a:b], p_ids[a:b], count, cut_top, cut_bottom, g)
+        bonus = gain[i]
+        if use_turns and not math.isnan(drop_gain[i]):
+            bonus = max(drop_gain[i], 0.0)
+        if loss > budget:
+            return -np.inf, 0.0, 0.0
+        saved = length[i] - cut_top - cut_bottom + bonus
+        return saved / (loss + 1e-9 * cell), 0.0, loss
+    here, other = (cut_top, cut_bottom) if kind == 0 else (cut_bottom, cut_top)
+    cap = min(depth[i, kind], length[i] - other - min_length)
+    if cap <= here + 1e-9:
+        return -np.inf, 0.0, 0.0
+    other_v = np.nan  # where the U-turn partner's end lies along the sweep, if any
+    if use_turns:
+        j = partner[i, kind]
+        if j >= 0 and not dropped[j]:
+            other_v = _end_v(j, partner_end[i, kind], top, bottom, lo, hi)
+    k = 2 * i + kind
+    a, b = e_off[k], e_off[k + 1]
+    here_v = _end_v(i, kind, top, bottom, lo, hi)
+    return _best_cut(
+        e_tau[a:b], e_ids[a:b], count, kind, cut_top, cut_bottom, cap, g, max_levels, cell,
+        budget, here_v, other_v,
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def _apply(i, kind, cut, top, bottom, dropped, count, m):  # pragma: no cover - compiled
+    p_off, p_ids, p_tau, e_off, e_ids, e_tau, g = m[7], m[8], m[9], m[10], m[11], m[12], m[13]
+    cut_top, cut_bottom = top[i], bottom[i]
+    if kind == 2:
+        dropped[i] = True
+        a, b = p_off[i], p_off[i + 1]
+        _uncover(p_tau[a:b], p_ids[a:b], count, cut_top, cut_bottom, cut_top, cut_bottom, g)
+        return
+    k = 2 * i + kind  # only samples near this end can change
+    a, b = e_off[k], e_off[k + 1]
+    new_top, new_bottom = (cut, cut_bottom) if kind == 0 else (cut_top, cut)
+    _uncover(e_tau[a:b], e_ids[a:b], count, cut_top, cut_bottom, new_top, new_bottom, g, kind)
+    if kind == 0:
+        top[i] = cut
+    else:
+        bottom[i] = cut
+
+
+@njit(cache=True)
+def _greedy(budget, count, forced, m, t):  # pragma: no cover - compiled
+    """Moves by metres saved per square metre given up, from a lazily re-scored heap, within
+    budget: returns the cuts (top, bottom), the drops and the area the model says they cost.
+    ``forced`` passes are dropped first. With U-turns (``t``) a cut changes what its
+    partner's end would save, so that end is scored again at once (its score may rise, which
+    the lazy heap alone would miss)."""
+    movable, droppable = m[0], m[1]
+    partner, partner_end, use_turns = t[0], t[1], t[3]
+    n = len(movable)
+    top, bottom = np.zeros(n), np.zeros(n)
+    dropped = np.zeros(n, dtype=np.bool_)
+    count = count.copy()
+    spent = 0.0
+    for i in range(n):
+        if forced[i]:
+            score, _, loss = _option(i, 2, top, bottom, dropped, np.inf, count, m, t)
+            if score > -np.inf:
+                spent += loss
+            _apply(i, 2, 0.0, top, bottom, dropped, count, m)
+    budget -= spent
+    version = np.zeros((n, 3), dtype=np.int64)
+    heap = [(0.0, 0, 0, 0, 0)]  # typed by its first entry
+    heap.pop()
+    tick = 0
+    for i in range(n):
+        if movable[i] and not dropped[i]:
+            for kind in range(3):
+                version[i, kind] += 1
+                score, _, _ = _option(i, kind, top, bottom, dropped, budget, count, m, t)
+                if score > -np.inf:
+                    heapq.heappush(heap, (-score, tick, i, kind, version[i, kind]))
+                    tick += 1
+    while heap:
+        _, _, i, kind, ver = heapq.heappop(heap)
+        if ver != version[i, kind]:
+            continue
+        score, cut, loss = _option(i, kind, top, bottom, dropped, budget, count, m, t)
+        if score == -np.inf:
+            continue
+        if heap and score < -heap[0][0]:
+            heapq.heappush(heap, (-score, tick, i, kind, ver))
+            tick += 1
+            continue
+        _apply(i, kind, cut, top, bottom, dropped, count, m)
+        budget -= loss
+        spent += loss
+        if kind == 2:
+            continue
+        # The other end's samples are its own unless the pass is short (sampled whole); its
+        # stale entry is re-scored when it comes up anyway.
+        for again in range(3):
+            if again == kind or droppable[i]:
+                version[i, again] += 1
+                s, _, _ = _option(i, again, top, bottom, dropped, budget, count, m, t)
+                if s > -np.inf:
+                    heapq.heappush(heap, (-s, tick, i, again, version[i, again]))
+                    tick += 1
+        j = partner[i, kind]
+        if use_turns and j >= 0:
+            j_end = partner_end[i, kind]
+            version[j, j_end] += 1
+            s, _, _ = _option(j, j_end, top, bottom, dropped, budget, count, m, t)
+            if s > -np.inf:
+                heapq.heappush(heap, (-s, tick, j, j_end, version[j, j_end]))
+                tick += 1
+    return top, bottom, dropped, spent
