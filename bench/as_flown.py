@@ -3,8 +3,9 @@
     python bench/as_flown.py [--lakes sample_lake,lake_monticello_sc] [--time-limit S]
                              [--name as_flown]
 
-Every lake is planned once (native solver) and its boat mission (passes marked) is flown by
-the simulated ArduRover boat (mission_planner.testing.sim_vehicle: WP_RADIUS, L1 tracking,
+Every lake is planned once as a boat plan (native solver, ``vehicle="boat"``: safe water, 5 m
+margin, shoreline passes) and its mission (passes marked) is flown by the simulated ArduRover
+boat (mission_planner.testing.sim_vehicle: WP_RADIUS, L1 tracking,
 turn rate <= speed / radius), then judged by mission_planner.flown.flown_report, the report
 ``simulate`` prints. Per lake:
 
@@ -62,17 +63,24 @@ def run_lake(name: str, path: str, swath: float, radius: float, limit: float) ->
     from mission_planner.planner import plan
     from mission_planner.testing.sim_vehicle import SimParams, simulate
 
-    plans: dict[float, tuple[Any, float]] = {}
+    plans: dict[tuple[str, float], tuple[Any, float]] = {}
 
-    def planned(turn: float) -> tuple[Any, float]:
-        """The lake planned for a vehicle turning at ``turn`` metres (and the seconds it took)."""
-        if turn not in plans:
+    def planned(vehicle: str, turn: float) -> tuple[Any, float]:
+        """The lake planned for ``vehicle`` turning at ``turn`` metres (and the seconds it took)."""
+        if (vehicle, turn) not in plans:
             t0 = time.perf_counter()
-            r = plan(path, swath_width=swath, turn_radius=turn, time_limit_s=limit, seed=0)
-            plans[turn] = (r, time.perf_counter() - t0)
-        return plans[turn]
+            r = plan(
+                path,
+                swath_width=swath,
+                turn_radius=turn,
+                time_limit_s=limit,
+                seed=0,
+                vehicle=vehicle,
+            )
+            plans[vehicle, turn] = (r, time.perf_counter() - t0)
+        return plans[vehicle, turn]
 
-    result, _ = planned(radius)
+    result, _ = planned("boat", radius)
     area = result.area
     a = result.sweep_angle_rad
     along, across = (math.cos(a), math.sin(a)), (-math.sin(a), math.cos(a))
@@ -82,7 +90,7 @@ def run_lake(name: str, path: str, swath: float, radius: float, limit: float) ->
     def mission(vehicle: str, arc: float, turn: float) -> Any:
         key = (vehicle, arc, turn)
         if key not in missions:
-            r, _ = planned(turn)
+            r, _ = planned(vehicle, turn)
             start = r.tours[0].start
             lon, lat = area.to_lonlat(np.array([start.x_m]), np.array([start.y_m]))
             missions[key] = build_mission(
@@ -128,7 +136,7 @@ def run_lake(name: str, path: str, swath: float, radius: float, limit: float) ->
             "time_h": report.time_s / 3600.0,
             "completed": report.completed,
             "sim_s": sim_s,
-            "plan_s": planned(turn)[1],
+            "plan_s": planned(vehicle, turn)[1],
         }
         rows.append(row)
         return row
