@@ -25,6 +25,7 @@ __all__ = [
     "departure_poses",
     "entry_exit_arrays",
     "steps_from_tour",
+    "vertices_from_steps",
 ]
 
 
@@ -119,3 +120,9 @@ def steps_from_tour(tour: np.ndarray) -> tuple[TourStep, ...]:
     return tuple(
         TourStep(pass_index=(int(v) - 1) // 2, reverse=(int(v) - 1) % 2 == 1) for v in tour[1:]
     )
+
+
+def vertices_from_steps(steps: tuple[TourStep, ...]) -> np.ndarray:
+    """The inverse of ``steps_from_tour``: vertex ids from vertex 0 (a solver's warm start)."""
+    ids = [1 + 2 * s.pass_index + (1 if s.reverse else 0) for s in steps]
+    return np.array([0, *ids], dtype=np.int64)

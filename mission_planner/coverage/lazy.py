@@ -38,7 +38,11 @@ FAILED_TRANSIT_M = 1e9
 MAX_ROUNDS = 8
 #: Further solves allowed while the tour still uses a transit the model found no way through.
 EXTRA_ROUNDS = 4
-_LATER_ROUND_SHARE = 0.35
+#: Time of a later solve, as a share of the first's: from scratch, or from the tour before it
+#: (a warm start needs far less: on Lake Monticello, boat at 60/8 m, 0.1 planned in 24 s what
+#: 0.35 planned in 42 s, and 0.2 km shorter).
+LATER_ROUND_SHARE = 0.35
+WARM_ROUND_SHARE = 0.1
 
 
 class TransitModel(Protocol):
@@ -64,7 +68,8 @@ class LazyRounds:
     converged: bool
 
 
-SolveOnce = Callable[[GtspProblem, float], GtspSolution]
+SolveOnce = Callable[[GtspProblem, float, np.ndarray | None], GtspSolution]
+"""(problem, seconds, tour to start from or None) -> solution."""
 
 
 def solve_lazily(
@@ -77,12 +82,17 @@ def solve_lazily(
     time_limit_s: float,
     *,
     price_returns: bool = True,
+    initial: np.ndarray | None = None,
+    warm: bool = False,
 ) -> tuple[GtspSolution, LazyRounds]:
     """Solve ``problem`` (built by ``build_problem`` from the same arguments) with real transits.
 
     ``problem.weights`` is updated in place. With ``price_returns`` False the edges back to
     vertex 0 keep their weights (a part of a bigger tour whose "end" is only a proxy, or a tour
-    that ends anywhere, whose returns weigh nothing).
+    that ends anywhere, whose returns weigh nothing). The first solve starts from ``initial``
+    (if given), every later one from the tour before it: its weights went up only where it
+    was wrong, so the search starts next to the answer; ``warm`` says the solver does start
+    there, so a later solve gets the shorter ``WARM_ROUND_SHARE`` of the time limit.
     """
     entries, exits = entry_exit_arrays(passes)
     cells = np.repeat([p.cell_index for p in passes], 2)
@@ -90,7 +100,7 @@ def solve_lazily(
         end_xy = (start.x_m, start.y_m) if isinstance(start, Pose) else start
     priced: set[tuple[int, int]] = set()
     raised = 0
-    solution = solve_once(problem, time_limit_s)
+    solution = solve_once(problem, time_limit_s, initial)
     for rounds in range(1, MAX_ROUNDS + EXTRA_ROUNDS + 1):
         changed = False
         tour = np.asarray(solution.tour)
@@ -116,7 +126,9 @@ def solve_lazily(
             or (rounds >= MAX_ROUNDS and not failed)
         ):
             return solution, LazyRounds(rounds, len(priced), raised, not changed)
-        solution = solve_once(problem, max(time_limit_s * _LATER_ROUND_SHARE, 0.5))
+        share = WARM_ROUND_SHARE if warm else LATER_ROUND_SHARE
+        later = max(time_limit_s * share, 0.5)
+        solution = solve_once(problem, later, np.asarray(solution.tour))
     raise AssertionError("unreachable")  # pragma: no cover
 
 

@@ -31,7 +31,7 @@ from mission_planner.coverage.graph import (
 )
 from mission_planner.coverage.lazy import TransitModel, solve_lazily
 from mission_planner.coverage.reductions import reduce
-from mission_planner.coverage.solvers import GtspProblem, ProgressCallback, solve
+from mission_planner.coverage.solvers import WARM_STARTS, GtspProblem, ProgressCallback, solve
 from mission_planner.coverage.types import Pass, Pose, TourStep
 
 __all__ = [
@@ -129,9 +129,10 @@ def solve_in_parts(
                 here,
                 end,
                 transits,
-                lambda p, t: solve(p, solver, time_limit_s=t, seed=seed),
+                lambda p, t, warm: solve(p, solver, time_limit_s=t, seed=seed, initial=warm),
                 share,
                 price_returns=last and closed,
+                warm=solver in WARM_STARTS,
             )
         for step in steps_from_tour(solution.tour):
             steps.append(TourStep(int(part[step.pass_index]), step.reverse))

@@ -9,7 +9,9 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
-from mission_planner.coverage.graph import build_problem, steps_from_tour
+import numpy as np
+
+from mission_planner.coverage.graph import build_problem, steps_from_tour, vertices_from_steps
 from mission_planner.coverage.lazy import LazyRounds, TransitModel, solve_lazily
 from mission_planner.coverage.partition import (
     DENSE_MAX_PASSES,
@@ -18,9 +20,15 @@ from mission_planner.coverage.partition import (
     transit_lower_bound,
 )
 from mission_planner.coverage.reductions import reduce
-from mission_planner.coverage.solvers import GtspProblem, GtspSolution, ProgressCallback, solve
+from mission_planner.coverage.solvers import (
+    WARM_STARTS,
+    GtspProblem,
+    GtspSolution,
+    ProgressCallback,
+    solve,
+)
 from mission_planner.coverage.tour import tour_to_path
-from mission_planner.coverage.types import Pass, Pose, Tour
+from mission_planner.coverage.types import Pass, Pose, Tour, TourStep
 from mission_planner.errors import InfeasiblePlan, SolverGaveUp
 
 __all__ = ["SolvedTour", "solve_tour"]
@@ -50,12 +58,15 @@ def solve_tour(
     dense_max_passes: int = DENSE_MAX_PASSES,
     transits: TransitModel | None = None,
     closed: bool = True,
+    initial: tuple[TourStep, ...] | None = None,
 ) -> SolvedTour:
     """The shortest tour the solver finds from ``start_xy`` over every pass and back (or, not
     ``closed``, ending wherever its last pass ends).
 
     With ``transits`` the edges the tour uses are priced by that model (lazy evaluation, see
-    :mod:`.lazy`) until the tour uses only real transit lengths.
+    :mod:`.lazy`) until the tour uses only real transit lengths. ``initial`` (steps over
+    these passes) is a tour a warm-starting solver begins from, on the whole lake (not in
+    parts).
 
     ``tour.lower_bound_m`` is the larger of the solver's own bound (when it has one) and the
     geometric bound of ``transit_lower_bound``: both are valid for the complete graph, so also
@@ -86,13 +97,14 @@ def solve_tour(
     if graph != "complete":
         problem = reduce(problem, graph)
 
-    def solve_once(p: GtspProblem, seconds: float) -> GtspSolution:
-        return solve(p, solver, time_limit_s=seconds, seed=seed, progress=progress)
+    def solve_once(p: GtspProblem, seconds: float, warm: np.ndarray | None) -> GtspSolution:
+        return solve(p, solver, time_limit_s=seconds, seed=seed, progress=progress, initial=warm)
 
+    warm = None if initial is None else vertices_from_steps(initial)
     lazy = None
     try:
         if transits is None:
-            solution = solve_once(problem, time_limit_s)
+            solution = solve_once(problem, time_limit_s, warm)
         else:
             solution, lazy = solve_lazily(
                 problem,
@@ -103,6 +115,8 @@ def solve_tour(
                 solve_once,
                 time_limit_s,
                 price_returns=closed,
+                initial=warm,
+                warm=solver in WARM_STARTS,
             )
     except SolverGaveUp as exc:
         if graph == "complete":

@@ -4,8 +4,9 @@ Trimming before the solve cannot tell which pass ends the tour will join by U-tu
 half of those cuts lengthen a turn by what they save in coverage (see :mod:`.trim`). So the
 tour over the first trim's passes says which ends meet; the exact passes are trimmed again
 with those U-turns in the score (same budget, same verification), the tour is carried over
-to them, and the solver gets another try on them. This repeats while the path gets shorter
-(at most ``MAX_TRIMS`` trims); every candidate covers at least the target, verified.
+to them, and the solver gets another try on them, starting from that tour (the native
+solver's warm start). This repeats while the path gets shorter (at most ``MAX_TRIMS``
+trims); every candidate covers at least the target, verified.
 """
 
 from __future__ import annotations
@@ -64,7 +65,9 @@ def solve_trimmed(
     """The shortest path found: a tour over the first trim, then, while one gets shorter, the
     best tour over each tour-aware trim (the last tour carried over, or a fresh solve)."""
 
-    def solved_over(passes: list[Pass], kept: list[int], share: float, rounds: int) -> _Candidate:
+    def solved_over(
+        passes: list[Pass], kept: list[int], share: float, rounds: int, initial: _Candidate | None
+    ) -> _Candidate:
         solved = solve_tour(
             passes,
             start_xy,
@@ -76,13 +79,14 @@ def solve_trimmed(
             progress=progress,
             dense_max_passes=dense_max_passes,
             closed=closed,
+            initial=None if initial is None else initial.solved.tour.steps,
         )
         return _Candidate(passes, kept, solved, _length(solved.tour, passes), rounds)
 
     def _length(tour: Tour, passes: list[Pass]) -> float:
         return sum(p.length_m for p in passes) + tour_transit_m(tour, passes, turn_radius_m)
 
-    best = solved_over(*trimmer.trim(), FIRST_SOLVE_SHARE, 1)
+    best = solved_over(*trimmer.trim(), FIRST_SOLVE_SHARE, 1, None)
     seconds = best.solved.solve_time_s
     later_share = (1.0 - FIRST_SOLVE_SHARE) / (MAX_TRIMS - 1)
     for rounds in range(2, MAX_TRIMS + 1):
@@ -93,9 +97,9 @@ def solve_trimmed(
         driven = {best.kept[s.pass_index] for s in tour.steps}
         dropped = [i for i in range(len(trimmer.passes)) if i not in driven]
         again, kept_again = trimmer.trim(turns, dropped)
-        candidate = solved_over(again, kept_again, later_share, rounds)
+        carried = _carried(best, again, kept_again)  # where a warm-starting solver begins
+        candidate = solved_over(again, kept_again, later_share, rounds, carried)
         seconds += candidate.solved.solve_time_s
-        carried = _carried(best, again, kept_again)
         if carried is not None:
             carried = dataclasses.replace(carried, length_m=_length(carried.solved.tour, again))
             if carried.length_m < candidate.length_m:

@@ -255,3 +255,24 @@ def test_assignment_bound_detects_a_cluster_without_exit() -> None:
     w[problem.clusters[2], :] = np.inf
     d = cluster_distance_matrix(GtspProblem(weights=w, clusters=problem.clusters))
     assert assignment_bound(d) == np.inf
+
+
+def test_native_warm_start_is_never_worse_and_checked() -> None:
+    problem = _random_problem(40, 2, seed=5)
+    rng = np.random.default_rng(5)
+    order = rng.permutation(40)
+    start = np.array([problem.clusters[c][rng.integers(len(problem.clusters[c]))] for c in order])
+    given = tour_cost(problem.weights, start)
+    warm = native_solver.solve(problem, time_limit_s=5, max_iterations=0, initial=start)
+    assert warm.cost <= given + 1e-9
+    assert sorted(problem.cluster_of()[warm.tour]) == list(range(40))
+    # from a tour no move improves, the descent has nothing to do
+    best = native_solver.solve(problem, time_limit_s=2, seed=1)
+    again = solve(problem, "native", time_limit_s=0.5, initial=best.tour)
+    assert again.cost <= best.cost + 1e-9
+    # solvers without a warm start ignore it
+    assert solve(problem, "ortools", time_limit_s=1, initial=best.tour).cost >= best.lower_bound
+    with pytest.raises(InvalidOption, match="visit each of the 40 clusters once"):
+        native_solver.solve(problem, time_limit_s=1, initial=start[:-1])
+    with pytest.raises(InvalidOption, match="visit each of the 40 clusters once"):
+        native_solver.solve(problem, time_limit_s=1, initial=np.r_[start[:-1], start[0]])

@@ -1,12 +1,15 @@
 """GTSP solvers chosen by name: ``solve(problem, method="ortools", ...)``.
 
 Every solver is a plain function ``(problem, *, time_limit_s, seed, progress) -> GtspSolution``
-registered in ``SOLVERS``; the CLI's ``--solver`` choices are its keys.
+registered in ``SOLVERS``; the CLI's ``--solver`` choices are its keys. Those in ``WARM_STARTS``
+also take ``initial``, a tour to start from.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+
+import numpy as np
 
 from mission_planner.coverage.solvers import exact, native, ortools
 from mission_planner.coverage.solvers.problem import (
@@ -17,7 +20,15 @@ from mission_planner.coverage.solvers.problem import (
 )
 from mission_planner.errors import InvalidOption
 
-__all__ = ["SOLVERS", "GtspProblem", "GtspSolution", "ProgressCallback", "solve", "tour_cost"]
+__all__ = [
+    "SOLVERS",
+    "WARM_STARTS",
+    "GtspProblem",
+    "GtspSolution",
+    "ProgressCallback",
+    "solve",
+    "tour_cost",
+]
 
 Solver = Callable[..., GtspSolution]
 
@@ -26,6 +37,8 @@ SOLVERS: dict[str, Solver] = {
     "native": native.solve,
     "exact": exact.solve,
 }
+#: Solvers that start from a given tour when asked (the others start from their own).
+WARM_STARTS = frozenset({"native"})
 
 
 def solve(
@@ -35,8 +48,13 @@ def solve(
     time_limit_s: float = 10.0,
     seed: int = 0,
     progress: ProgressCallback | None = None,
+    initial: np.ndarray | None = None,
 ) -> GtspSolution:
-    """Solve ``problem`` with the solver registered under ``method``."""
+    """Solve ``problem`` with the solver registered under ``method``.
+
+    ``initial`` (vertex ids in visiting order, e.g. an earlier solution's ``tour``) is where a
+    solver in ``WARM_STARTS`` starts its search; the others ignore it.
+    """
     try:
         solver = SOLVERS[method]
     except KeyError:
@@ -45,4 +63,5 @@ def solve(
         ) from None
     if time_limit_s <= 0:
         raise InvalidOption(f"time limit must be > 0 s, got {time_limit_s}")
-    return solver(problem, time_limit_s=time_limit_s, seed=seed, progress=progress)
+    warm = {"initial": initial} if initial is not None and method in WARM_STARTS else {}
+    return solver(problem, time_limit_s=time_limit_s, seed=seed, progress=progress, **warm)

@@ -89,13 +89,16 @@ def solve(
     seed: int = 0,
     progress: ProgressCallback | None = None,
     max_iterations: int | None = None,
+    initial: np.ndarray | None = None,
 ) -> GtspSolution:
     """Best tour found by iterated local search within ``time_limit_s`` (or ``max_iterations``).
 
     The construction and the first descent always run to the end, so a tour comes back even
     when the limit is very short. ``max_iterations`` counts perturbations. With it set, and a
     time limit that is not reached, the result depends only on ``seed``. ``lower_bound`` is
-    the assignment bound from :mod:`.lower_bound`.
+    the assignment bound from :mod:`.lower_bound`. ``initial`` (vertex ids, one per cluster,
+    in visiting order) replaces the construction: the search starts from that tour, so the
+    answer is never longer (a warm start, e.g. the last tour after its weights changed).
     """
     t_call = time.perf_counter()
     if time_limit_s <= 0:
@@ -107,7 +110,23 @@ def solve(
         return _single_cluster(problem, t_call)
     if m > _BRUTE_FORCE_MAX and not _ils.signatures:
         _compile_kernels()
-    return _search(problem, time_limit_s, seed, progress, max_iterations, t_call)
+    start = None if initial is None else _initial_order(problem, initial)
+    return _search(problem, time_limit_s, seed, progress, max_iterations, t_call, start)
+
+
+def _initial_order(problem: GtspProblem, initial: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The warm-start tour as (vertices, their clusters), checked: every cluster once."""
+    verts = np.asarray(initial, dtype=np.int64).ravel()
+    ok = verts.size == problem.n_clusters and bool(
+        np.all((verts >= 0) & (verts < problem.n_vertices))
+    )
+    clusters = problem.cluster_of()[verts] if ok else verts
+    if not ok or np.unique(clusters).size != problem.n_clusters:
+        raise InvalidOption(
+            f"initial tour must visit each of the {problem.n_clusters} clusters once, by one of "
+            "its vertices"
+        )
+    return verts, clusters.astype(np.int64)
 
 
 def _search(
@@ -117,6 +136,7 @@ def _search(
     progress: ProgressCallback | None,
     max_iterations: int | None,
     t_call: float,
+    start: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> GtspSolution:
     m = problem.n_clusters
     t0 = time.perf_counter()  # the budget starts after any compilation
@@ -163,7 +183,10 @@ def _search(
     )
     problem_arrays = (w, cstart, cmem, twin, nb, nbd, params)
     st = _State(problem.n_vertices, m, seed)
-    _construct(w, cstart, cmem, twin, nb, params, st.tour, st.arcs, *st.links[:3], st.rng)
+    if start is None:
+        _construct(w, cstart, cmem, twin, nb, params, st.tour, st.arcs, *st.links[:3], st.rng)
+    else:
+        _seed_tour(w, twin, *start, st.tour, st.arcs, *st.links[:3])
     st.queue_all()
     st.start_walk(_descend(*problem_arrays, *st.search, *st.dp))
 
@@ -195,6 +218,8 @@ def _compile_kernels() -> None:
     w = np.random.default_rng(0).random((n, n))
     problem = GtspProblem(weights=w, clusters=tuple(np.arange(n).reshape(-1, 2)))
     _search(problem, 60.0, 0, None, 4, time.perf_counter())
+    warm = np.arange(0, n, 2, dtype=np.int64)  # a warm start compiles its own kernel
+    _search(problem, 60.0, 0, None, 4, time.perf_counter(), (warm, warm // 2))
 
 
 class _State:
@@ -893,6 +918,21 @@ def _construct(
     for c in range(m):
         _arc_set(w, twin, arcs_c, c, vsel[c], vsel[nxt[c]])
     _to_arrays(tour, arcs, lk, arcs_c, c0)
+
+
+@njit(cache=True)
+def _seed_tour(w, twin, verts, clusters, tour, arcs, lk, removed, arcs_c):  # pragma: no cover
+    """The given tour (vertex and cluster by position) as the search's linked list and arrays."""
+    m = verts.size
+    for t in range(m):
+        c, after = clusters[t], clusters[(t + 1) % m]
+        lk[0, c] = after
+        lk[1, after] = c
+        lk[2, c] = verts[t]
+        removed[c] = False
+    for c in range(m):
+        _arc_set(w, twin, arcs_c, c, lk[2, c], lk[2, lk[0, c]])
+    _to_arrays(tour, arcs, lk, arcs_c, clusters[0])
 
 
 @njit(cache=True)
