@@ -432,7 +432,7 @@ class _Model:
             line = path_lines(drive, kind=None)
             along = np.concatenate([run[:, :2] for run in drive.sample(self.h)])
             near = tree.query_ball_point(along, 1.5 * self.h)
-            cand = np.unique(np.concatenate([np.asarray(c, np.int64) for c in near]))
+            cand = _distinct(np.concatenate([np.asarray(c, np.int64) for c in near]))
             if len(cand):
                 hit = cand[shapely.dwithin(line, points[cand], self.h)]
                 self.count[hit] += 1
@@ -480,11 +480,18 @@ class _Model:
         return out, kept
 
 
+def _distinct(values: np.ndarray) -> np.ndarray:
+    """``np.unique`` of an integer array, by sorting: numpy 2.4 hashes integers instead, which
+    took 2.4 s on 2 million keys here, against 0.03 s sorted."""
+    ordered = np.sort(values)
+    return ordered[np.r_[True, ordered[1:] != ordered[:-1]]] if len(ordered) else ordered
+
+
 def _unique_rows(mk: np.ndarray) -> np.ndarray:
     """Distinct integer (m, k) rows, sorted by m then k."""
     lo = mk.min(axis=0)
     span = int(mk[:, 1].max() - lo[1]) + 1
-    key = np.unique((mk[:, 0] - lo[0]) * span + (mk[:, 1] - lo[1]))
+    key = _distinct((mk[:, 0] - lo[0]) * span + (mk[:, 1] - lo[1]))
     return np.column_stack([key // span + lo[0], key % span + lo[1]]).astype(np.int64)
 
 
