@@ -44,8 +44,10 @@ F2C = {
     "lake_murray_sc": (50.0, 15.0, None, None, None, None),  # F2C did not finish
 }
 GOAL = 0.6
-#: Seconds kept back from the fast run's budget for timing noise.
+#: Kept back from the fast run's budget for timing noise: this many seconds, or this share of
+#: the budget if more (runs on this shared 2-core machine vary by a few per cent).
 SAFETY_S = 0.3
+SAFETY_SHARE = 0.05
 #: The shortest solver limit the fast run will use.
 MIN_LIMIT_S = 0.2
 
@@ -107,7 +109,8 @@ def compare(row: dict[str, Any], f2c: tuple) -> dict[str, Any]:
 def fast_limit(previous: dict[str, Any], f_time: float, share: float) -> float:
     """Solver limit that keeps the whole plan within share x F2C's time (from a measured run)."""
     other = previous["time_s"] - previous["solve_s"]
-    return max(MIN_LIMIT_S, share * f_time - other - SAFETY_S)
+    budget = share * f_time
+    return max(MIN_LIMIT_S, budget - other - max(SAFETY_S, SAFETY_SHARE * budget))
 
 
 def lake_rows(lake: str, args: argparse.Namespace) -> list[dict[str, Any]]:
