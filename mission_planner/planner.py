@@ -197,8 +197,10 @@ def plan(
         start_xy = start_point(area, passes, start_lonlat)
     untrimmed = passes
     # a free plane's tour decides which pass ends meet in U-turns: trimmed again once it is known
+    # (on the complete graph: a reduction's parity rules would not hold for the renumbered passes)
     trimmer = None
-    if coverage_target < 1.0 and vehicle == "plane" and fence is None and vehicles == 1:
+    free_plane = vehicle == "plane" and fence is None and vehicles == 1 and graph == "complete"
+    if coverage_target < 1.0 and free_plane:
         trimmer = Trimmer(passes, area.polygon, swath_width, turn_radius, coverage_target)
         lap("trim")
     elif coverage_target < 1.0:
