@@ -79,3 +79,15 @@ def test_straight_sortie_legs_would_cross_an_island_and_are_refused(boat_plan):
     _refuse_missions_leaving_water(
         boat_plan, [(0, f"mission_{k}", m) for k, m in enumerate(by_water, 1)], args
     )
+
+
+def test_a_boat_finishing_anywhere_stays_in_the_water_and_ends_at_its_last_pass():
+    result = plan(
+        SAMPLE, swath_width=60, turn_radius=25, time_limit_s=1.0, vehicle="boat", finish="anywhere"
+    )
+    s = result.summary
+    assert s["inside_safe_water_fraction"] == 1.0 and s["finish"] == "anywhere"
+    last = result.tour.steps[-1]
+    end = result.passes[last.pass_index].exit(last.reverse)
+    assert np.hypot(result.path.end.x_m - end.x_m, result.path.end.y_m - end.y_m) < 1e-6
+    assert s["transit_length_m"] == pytest.approx(result.path.transit_length_m)
