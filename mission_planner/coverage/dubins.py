@@ -304,7 +304,7 @@ def dubins_path(
 
     Zero-length pieces are dropped (identical poses give an empty tuple).
     """
-    return dubins_paths(start, end, radius_m, kind)[0][1]
+    return dubins_path_batch([start], [end], radius_m, kind)[0]
 
 
 def dubins_path_batch(
@@ -313,8 +313,8 @@ def dubins_path_batch(
     """``dubins_path`` for many pairs at once: the words are solved vectorised, only the
     shortest is built (a tour's transits: thousands of pairs, 20x faster than one by one)."""
     r = _check_radius(radius_m)
-    if r == 0.0 or not starts:
-        return [dubins_path(a, b, radius_m, kind) for a, b in zip(starts, ends, strict=True)]
+    if r == 0.0 or not starts:  # one answer per pair: the straight towards the end
+        return [dubins_paths(a, b, r, kind)[0][1] for a, b in zip(starts, ends, strict=True)]
     s = _with_trig(np.array([p.as_array() for p in starts]))
     e = _with_trig(np.array([p.as_array() for p in ends]))
     words = list(_all_words(*_canonical(s, e, r)))

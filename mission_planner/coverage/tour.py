@@ -10,7 +10,7 @@ from mission_planner.coverage.dubins import dubins_lengths, dubins_path_batch
 from mission_planner.coverage.graph import arrival_pose, departure_pose
 from mission_planner.coverage.types import Pass, Path, Pose, Segment, Tour
 
-__all__ = ["Transit", "tour_to_path", "tour_transit_m"]
+__all__ = ["Transit", "leg_lengths", "tour_to_path", "tour_transit_m", "transit_legs"]
 
 
 Transit = Callable[[Pose, Pose], tuple[Segment, ...]]
@@ -24,16 +24,7 @@ def tour_to_path(
 
     ``transit`` replaces the Dubins path between two poses (a boat's path around land).
     """
-    start_xy = (tour.start.x_m, tour.start.y_m)
-    legs: list[tuple[Pose, Pose]] = []  # every transit's two poses, in order
-    here = None
-    for step in tour.steps:
-        p = passes[step.pass_index]
-        entry = p.entry(step.reverse)
-        legs.append((departure_pose(start_xy, entry) if here is None else here, entry))
-        here = p.exit(step.reverse)
-    if here is not None and tour.closed:
-        legs.append((here, arrival_pose(here, start_xy)))
+    legs = transit_legs(tour, passes)
     if transit is None:
         ways = dubins_path_batch([a for a, _ in legs], [b for _, b in legs], turn_radius_m)
     else:
@@ -47,17 +38,32 @@ def tour_to_path(
     return Path(tuple(segments))
 
 
+def transit_legs(tour: Tour, passes: list[Pass]) -> list[tuple[Pose, Pose]]:
+    """The two poses of every transit of the tour, in order: from the start into the first
+    pass, from each pass into the next, and back to the start if the tour is closed."""
+    start_xy = (tour.start.x_m, tour.start.y_m)
+    legs: list[tuple[Pose, Pose]] = []
+    here = None
+    for step in tour.steps:
+        p = passes[step.pass_index]
+        entry = p.entry(step.reverse)
+        legs.append((departure_pose(start_xy, entry) if here is None else here, entry))
+        here = p.exit(step.reverse)
+    if here is not None and tour.closed:
+        legs.append((here, arrival_pose(here, start_xy)))
+    return legs
+
+
+def leg_lengths(legs: list[tuple[Pose, Pose]], turn_radius_m: float) -> np.ndarray:
+    """Dubins length of every leg (vectorised)."""
+    if not legs:
+        return np.zeros(0)
+    a = np.array([p.as_array() for p, _ in legs])
+    b = np.array([q.as_array() for _, q in legs])
+    return dubins_lengths(a, b, turn_radius_m)
+
+
 def tour_transit_m(tour: Tour, passes: list[Pass], turn_radius_m: float) -> float:
     """The Dubins transit length of ``tour_to_path`` without building the path (vectorised):
     for comparing tours over the same or nearly the same passes."""
-    if not tour.steps:
-        return 0.0
-    entries = np.array([passes[s.pass_index].entry(s.reverse).as_array() for s in tour.steps])
-    exits = np.array([passes[s.pass_index].exit(s.reverse).as_array() for s in tour.steps])
-    start_xy = (tour.start.x_m, tour.start.y_m)
-    sources = np.vstack([departure_pose(start_xy, Pose(*entries[0])).as_array(), exits[:-1]])
-    total = float(dubins_lengths(sources, entries, turn_radius_m).sum())
-    if tour.closed:
-        home = arrival_pose(Pose(*exits[-1]), start_xy).as_array()
-        total += float(dubins_lengths(exits[-1:], home[None, :], turn_radius_m)[0])
-    return total
+    return float(leg_lengths(transit_legs(tour, passes), turn_radius_m).sum())

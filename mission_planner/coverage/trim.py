@@ -37,6 +37,7 @@ import heapq
 import itertools
 import math
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 import shapely
@@ -46,6 +47,7 @@ from shapely.geometry import MultiLineString, MultiPolygon, Polygon
 
 from mission_planner.coverage.dubins import dubins_lengths
 from mission_planner.coverage.graph import arrival_pose, departure_pose
+from mission_planner.coverage.tour import leg_lengths, transit_legs
 from mission_planner.coverage.types import Pass, Path, Pose, Tour
 from mission_planner.errors import InvalidOption
 from mission_planner.verify import lines_coverage, pass_lines, path_lines
@@ -151,18 +153,18 @@ class Trimmer:
         self.swath = swath_width_m
         self.target = check_coverage_target(target)
         self.model: _Model | None = None
+        self.full = 1.0  # verified coverage of the exact passes (measured when trimming)
         self.spare_m2 = 0.0  # area the target lets go, verified on the exact passes
         self.error = 1.0  # area really lost per square metre the model counts, once measured
         if self.target >= 1.0 or not self.passes:
             return
-        full = passes_coverage(self.passes, lake, swath_width_m)
-        self.full = full
-        if full <= self.target:
+        self.full = passes_coverage(self.passes, lake, swath_width_m)
+        if self.full <= self.target:
             return
         model = _Model(self.passes, lake, swath_width_m, turn_radius_m)
         if model.movable.any():
             self.model = model
-            self.spare_m2 = (full - self.target) * float(lake.area)
+            self.spare_m2 = (self.full - self.target) * float(lake.area)
 
     def trim(
         self, turns: Turns | None = None, dropped: Sequence[int] = ()
@@ -225,23 +227,24 @@ def tour_turns(
 def _skip_gains(tour: Tour, passes: Sequence[Pass], radius: float) -> np.ndarray:
     """For each step of the tour: Dubins into it + out of it - from its predecessor straight to
     its successor (the start point at either end; nothing after the last of an open tour)."""
-    entries = np.array([passes[s.pass_index].entry(s.reverse).as_array() for s in tour.steps])
-    exits = np.array([passes[s.pass_index].exit(s.reverse).as_array() for s in tour.steps])
-    m = len(entries)
+    legs = transit_legs(tour, list(passes))
+    m = len(tour.steps)
+    lengths = leg_lengths(legs, radius)
+    into = lengths[:m]
+    out = np.r_[lengths[1:], 0.0] if len(legs) == m else lengths[1:]
     start = (tour.start.x_m, tour.start.y_m)
-    before = np.vstack([departure_pose(start, Pose(*entries[0])).as_array(), exits[:-1]])
-    after = np.vstack([entries[1:], arrival_pose(Pose(*exits[-1]), start).as_array()])
-    into = dubins_lengths(before, entries, radius)
-    out = dubins_lengths(exits, after, radius)
-    skip_from = before.copy()
-    skip_from[0] = departure_pose(start, Pose(*after[0])).as_array()
-    skip_to = after.copy()
-    skip_to[-1] = arrival_pose(Pose(*before[-1]), start).as_array()
-    skip = dubins_lengths(skip_from, skip_to, radius)
-    if not tour.closed:
-        out[-1], skip[-1] = 0.0, 0.0
-    if m == 1:
-        skip[0] = 0.0
+    skips: list[tuple[Pose, Pose]] = []
+    for k in range(m):  # from where step k is entered to where step k + 1 is
+        source = legs[k][0]
+        if k + 1 < m:
+            target = legs[k + 1][1]
+            if k == 0:
+                source = departure_pose(start, target)
+            skips.append((source, target))
+        elif tour.closed and m > 1:
+            skips.append((source, arrival_pose(source, start)))
+    skip = leg_lengths(skips, radius)
+    skip = np.r_[skip, np.zeros(m - len(skip))]
     return into + out - skip
 
 
@@ -356,25 +359,25 @@ class _Model:
         self.count = np.zeros(len(self.xy), dtype=np.int64)
         # per pass end: the samples its cut can reach, as (ids, tau) ready for the kernels
         empty = (np.zeros(0, np.int64), np.zeros((0, 2)))
-        self.end_samples: list[tuple[tuple[np.ndarray, np.ndarray], ...]] = [(empty, empty)] * n
+        end_samples: list[tuple[tuple[np.ndarray, np.ndarray], ...]] = [(empty, empty)] * n
         for i in np.flatnonzero(self.movable):
             self.idx[i], self.tau[i] = self._stadium(i)
             np.add.at(self.count, self.idx[i], 1)
             reach = self.depth[i] + self.g  # samples an end's cut can reach, per end
             near = [np.flatnonzero(self.tau[i][:, end] < reach[end]) for end in (_TOP, _BOTTOM)]
-            self.end_samples[i] = tuple(
+            end_samples[i] = tuple(
                 (self.idx[i][s], np.ascontiguousarray(self.tau[i][s])) for s in near
             )
         self._fixed_cover(passes)
-        self.arrays = self._kernel_arrays()
+        self.arrays = self._kernel_arrays(end_samples)
 
-    def _kernel_arrays(self) -> tuple:
+    def _kernel_arrays(self, end_samples: list) -> _KernelModel:
         """The model as the compiled greedy reads it: flags, sizes, and the samples of every
-        pass and of every pass end as offsets into flat arrays."""
+        pass and of every pass end (``end_samples``: ids and tau) as offsets into flat arrays."""
         n = len(self.passes)
         sizes = np.array([len(self.idx[i]) for i in range(n)], dtype=np.int64)
         p_off = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
-        ends = [self.end_samples[i][k] for i in range(n) for k in (_TOP, _BOTTOM)]
+        ends = [end_samples[i][k] for i in range(n) for k in (_TOP, _BOTTOM)]
         e_sizes = np.array([len(ids) for ids, _ in ends], dtype=np.int64)
         e_off = np.concatenate([[0], np.cumsum(e_sizes)]).astype(np.int64)
 
@@ -383,7 +386,7 @@ class _Model:
             kept = [np.asarray(x).reshape((-1, width) if width else -1) for x in parts]
             return np.ascontiguousarray(np.concatenate(kept)) if kept else np.zeros(shape)
 
-        return (
+        return _KernelModel(
             self.movable.astype(np.bool_),
             self.droppable.astype(np.bool_),
             np.ascontiguousarray(self.depth, dtype=float),
@@ -450,9 +453,10 @@ class _Model:
         forced = np.zeros(n, dtype=np.bool_)
         forced[np.asarray(dropped, dtype=np.int64)] = True
         if turns is None:
-            tour = (np.full((n, 2), -1, np.int64), np.zeros((n, 2), np.int64), self.gain, False)
+            none = np.full((n, 2), -1, np.int64)
+            tour = _KernelTurns(none, np.zeros((n, 2), np.int64), self.gain, False)
         else:
-            tour = (turns.partner, turns.partner_end, turns.drop_gain, True)
+            tour = _KernelTurns(turns.partner, turns.partner_end, turns.drop_gain, True)
         top, bottom, gone, spent = _greedy(float(budget), self.count, forced, self.arrays, tour)
         return _State(bottom, top, gone, float(spent))
 
@@ -520,6 +524,39 @@ def _u_turns(offsets_m: np.ndarray, radius: float) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------------- kernels
+
+
+class _KernelModel(NamedTuple):
+    """The area model as the compiled greedy reads it (flat arrays; numba takes named tuples)."""
+
+    movable: np.ndarray
+    droppable: np.ndarray
+    depth: np.ndarray  # (n, 2) deepest cut per end, metres
+    length: np.ndarray
+    gain: np.ndarray  # turn a drop saves besides the pass, without a tour
+    lo: np.ndarray  # each pass's ends along the sweep
+    hi: np.ndarray
+    p_off: np.ndarray  # pass i's samples: p_ids / p_tau [p_off[i]:p_off[i + 1]]
+    p_ids: np.ndarray
+    p_tau: np.ndarray
+    e_off: np.ndarray  # end k = 2 i + end: e_ids / e_tau [e_off[k]:e_off[k + 1]]
+    e_ids: np.ndarray
+    e_tau: np.ndarray
+    g: float
+    cell: float
+    max_levels: int
+    min_length: float
+
+
+class _KernelTurns(NamedTuple):
+    """A tour's U-turns as the compiled greedy reads them (``use`` False: no tour)."""
+
+    partner: np.ndarray
+    partner_end: np.ndarray
+    drop_gain: np.ndarray
+    use: bool
+
+
 # The greedy scores tens of thousands of moves on a hundred or so samples each: numpy's call
 # overhead was most of its time (measured on Lake Murray ne10m: 70 us a move), so the sample
 # loops run compiled. A sample cell's covered share at one end is the ramp of how far the cap
@@ -609,55 +646,52 @@ def _end_v(i, kind, top, bottom, lo, hi):  # pragma: no cover - compiled
 def _option(i, kind, top, bottom, dropped, budget, count, m, t):  # pragma: no cover
     """(score, cut, loss) of pass i's best move of this kind within the budget; score -inf if
     it has none. ``m`` holds the model's arrays, ``t`` the tour's U-turns (see greedy)."""
-    (movable, droppable, depth, length, gain, lo, hi, p_off, p_ids, p_tau,
-     e_off, e_ids, e_tau, g, cell, max_levels, min_length) = m  # fmt: skip
-    partner, partner_end, drop_gain, use_turns = t
-    if dropped[i] or not movable[i]:
+    if dropped[i] or not m.movable[i]:
         return -np.inf, 0.0, 0.0
     cut_top, cut_bottom = top[i], bottom[i]
     if kind == 2:
-        if not droppable[i]:
+        if not m.droppable[i]:
             return -np.inf, 0.0, 0.0
-        a, b = p_off[i], p_off[i + 1]
-        loss = cell * _sole_cover(p_tau[a:b], p_ids[a:b], count, cut_top, cut_bottom, g)
-        bonus = gain[i]
-        if use_turns and not math.isnan(drop_gain[i]):
-            bonus = max(drop_gain[i], 0.0)
+        a, b = m.p_off[i], m.p_off[i + 1]
+        sole = _sole_cover(m.p_tau[a:b], m.p_ids[a:b], count, cut_top, cut_bottom, m.g)
+        loss = m.cell * sole
+        bonus = m.gain[i]
+        if t.use and not math.isnan(t.drop_gain[i]):
+            bonus = max(t.drop_gain[i], 0.0)
         if loss > budget:
             return -np.inf, 0.0, 0.0
-        saved = length[i] - cut_top - cut_bottom + bonus
-        return saved / (loss + 1e-9 * cell), 0.0, loss
+        saved = m.length[i] - cut_top - cut_bottom + bonus
+        return saved / (loss + 1e-9 * m.cell), 0.0, loss
     here, other = (cut_top, cut_bottom) if kind == 0 else (cut_bottom, cut_top)
-    cap = min(depth[i, kind], length[i] - other - min_length)
+    cap = min(m.depth[i, kind], m.length[i] - other - m.min_length)
     if cap <= here + 1e-9:
         return -np.inf, 0.0, 0.0
     other_v = np.nan  # where the U-turn partner's end lies along the sweep, if any
-    if use_turns:
-        j = partner[i, kind]
+    if t.use:
+        j = t.partner[i, kind]
         if j >= 0 and not dropped[j]:
-            other_v = _end_v(j, partner_end[i, kind], top, bottom, lo, hi)
+            other_v = _end_v(j, t.partner_end[i, kind], top, bottom, m.lo, m.hi)
     k = 2 * i + kind
-    a, b = e_off[k], e_off[k + 1]
-    here_v = _end_v(i, kind, top, bottom, lo, hi)
+    a, b = m.e_off[k], m.e_off[k + 1]
+    here_v = _end_v(i, kind, top, bottom, m.lo, m.hi)
     return _best_cut(
-        e_tau[a:b], e_ids[a:b], count, kind, cut_top, cut_bottom, cap, g, max_levels, cell,
-        budget, here_v, other_v,
+        m.e_tau[a:b], m.e_ids[a:b], count, kind, cut_top, cut_bottom, cap, m.g, m.max_levels,
+        m.cell, budget, here_v, other_v,
     )  # fmt: skip
 
 
 @njit(cache=True)
 def _apply(i, kind, cut, top, bottom, dropped, count, m):  # pragma: no cover - compiled
-    p_off, p_ids, p_tau, e_off, e_ids, e_tau, g = m[7], m[8], m[9], m[10], m[11], m[12], m[13]
     cut_top, cut_bottom = top[i], bottom[i]
     if kind == 2:
         dropped[i] = True
-        a, b = p_off[i], p_off[i + 1]
-        _uncover(p_tau[a:b], p_ids[a:b], count, cut_top, cut_bottom, cut_top, cut_bottom, g)
+        a, b = m.p_off[i], m.p_off[i + 1]
+        _uncover(m.p_tau[a:b], m.p_ids[a:b], count, cut_top, cut_bottom, cut_top, cut_bottom, m.g)
         return
     k = 2 * i + kind  # only samples near this end can change
-    a, b = e_off[k], e_off[k + 1]
+    a, b = m.e_off[k], m.e_off[k + 1]
     new_top, new_bottom = (cut, cut_bottom) if kind == 0 else (cut_top, cut)
-    _uncover(e_tau[a:b], e_ids[a:b], count, cut_top, cut_bottom, new_top, new_bottom, g, kind)
+    _uncover(m.e_tau[a:b], m.e_ids[a:b], count, cut_top, cut_bottom, new_top, new_bottom, m.g, kind)
     if kind == 0:
         top[i] = cut
     else:
@@ -671,9 +705,7 @@ def _greedy(budget, count, forced, m, t):  # pragma: no cover - compiled
     ``forced`` passes are dropped first. With U-turns (``t``) a cut changes what its
     partner's end would save, so that end is scored again at once (its score may rise, which
     the lazy heap alone would miss)."""
-    movable, droppable = m[0], m[1]
-    partner, partner_end, use_turns = t[0], t[1], t[3]
-    n = len(movable)
+    n = len(m.movable)
     top, bottom = np.zeros(n), np.zeros(n)
     dropped = np.zeros(n, dtype=np.bool_)
     count = count.copy()
@@ -690,13 +722,11 @@ def _greedy(budget, count, forced, m, t):  # pragma: no cover - compiled
     heap.pop()
     tick = 0
     for i in range(n):
-        if movable[i] and not dropped[i]:
+        if m.movable[i] and not dropped[i]:
             for kind in range(3):
-                version[i, kind] += 1
-                score, _, _ = _option(i, kind, top, bottom, dropped, budget, count, m, t)
-                if score > -np.inf:
-                    heapq.heappush(heap, (-score, tick, i, kind, version[i, kind]))
-                    tick += 1
+                tick = _offer(
+                    heap, tick, version, i, kind, top, bottom, dropped, budget, count, m, t
+                )
     while heap:
         _, _, i, kind, ver = heapq.heappop(heap)
         if ver != version[i, kind]:
@@ -716,18 +746,26 @@ def _greedy(budget, count, forced, m, t):  # pragma: no cover - compiled
         # The other end's samples are its own unless the pass is short (sampled whole); its
         # stale entry is re-scored when it comes up anyway.
         for again in range(3):
-            if again == kind or droppable[i]:
-                version[i, again] += 1
-                s, _, _ = _option(i, again, top, bottom, dropped, budget, count, m, t)
-                if s > -np.inf:
-                    heapq.heappush(heap, (-s, tick, i, again, version[i, again]))
-                    tick += 1
-        j = partner[i, kind]
-        if use_turns and j >= 0:
-            j_end = partner_end[i, kind]
-            version[j, j_end] += 1
-            s, _, _ = _option(j, j_end, top, bottom, dropped, budget, count, m, t)
-            if s > -np.inf:
-                heapq.heappush(heap, (-s, tick, j, j_end, version[j, j_end]))
-                tick += 1
+            if again == kind or m.droppable[i]:
+                tick = _offer(
+                    heap, tick, version, i, again, top, bottom, dropped, budget, count, m, t
+                )
+        j = t.partner[i, kind]
+        if t.use and j >= 0:
+            j_end = t.partner_end[i, kind]
+            tick = _offer(heap, tick, version, j, j_end, top, bottom, dropped, budget, count, m, t)
     return top, bottom, dropped, spent
+
+
+@njit(cache=True)
+def _offer(
+    heap, tick, version, i, kind, top, bottom, dropped, budget, count, m, t
+):  # pragma: no cover
+    """Score pass i's move of this kind afresh (older entries go stale) and queue it if it has
+    one; returns the next tie-break tick."""
+    version[i, kind] += 1
+    score, _, _ = _option(i, kind, top, bottom, dropped, budget, count, m, t)
+    if score > -np.inf:
+        heapq.heappush(heap, (-score, tick, i, kind, version[i, kind]))
+        tick += 1
+    return tick
