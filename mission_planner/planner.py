@@ -36,7 +36,7 @@ from mission_planner.coverage.multi import (
     stagger_delays,
 )
 from mission_planner.coverage.partition import DENSE_MAX_PASSES
-from mission_planner.coverage.passes import make_passes
+from mission_planner.coverage.passes import covering_spans, make_passes
 from mission_planner.coverage.reductions import parse_graph
 from mission_planner.coverage.solve_tour import solve_tour
 from mission_planner.coverage.tour import tour_to_path
@@ -434,10 +434,9 @@ def angle_cost_estimate(
     outline: MultiPolygon, swath_width_m: float, turn_radius_m: float, angle_deg: float
 ) -> float:
     """Coverage length + passes x the turn between neighbouring passes, at one pass direction."""
-    sweep = math.radians(angle_deg)
-    passes = make_passes(decompose(outline, sweep), swath_width_m, sweep)
+    spans = [covering_spans(c, swath_width_m) for c in decompose(outline, math.radians(angle_deg))]
     turn = _neighbour_turn_m(swath_width_m, turn_radius_m)
-    return sum(p.length_m for p in passes) + len(passes) * turn
+    return sum(float(np.sum(hi - lo)) + len(lo) * turn for _, lo, hi, _ in spans)
 
 
 def choose_outline(

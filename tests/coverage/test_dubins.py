@@ -301,17 +301,18 @@ def test_paths_continuous_and_lengths_agree(r):
 
 def test_matrix_equals_pairwise_lengths():
     rng = np.random.default_rng(5)
-    exits = np.column_stack([rng.uniform(-30, 30, (37, 2)), rng.uniform(-7, 7, 37)])
-    entries = np.column_stack([rng.uniform(-30, 30, (53, 2)), rng.uniform(-7, 7, 53)])
-    rows, cols = np.meshgrid(np.arange(37), np.arange(53), indexing="ij")
-    for r in (0.0, 4.0):
-        want = dubins_lengths(exits[rows.ravel()], entries[cols.ravel()], r).reshape(37, 53)
-        for max_chunk, workers in [(2_000_000, None), (1, 1), (7, 2), (60, 3), (53 * 5, 1)]:
-            got = dubins_length_matrix(exits, entries, r, max_chunk=max_chunk, workers=workers)
-            assert got.shape == (37, 53) and got.dtype == np.float64
-            np.testing.assert_allclose(got, want, rtol=0, atol=1e-9)
-    assert dubins_length_matrix(exits[:0], entries, 4.0).shape == (0, 53)
-    assert dubins_length_matrix(exits, entries[:0], 4.0).shape == (37, 0)
+    for m, k in [(37, 53), (70, 1500)]:  # one block of rows; several, on threads
+        exits = np.column_stack([rng.uniform(-30, 30, (m, 2)), rng.uniform(-7, 7, m)])
+        entries = np.column_stack([rng.uniform(-30, 30, (k, 2)), rng.uniform(-7, 7, k)])
+        rows, cols = np.meshgrid(np.arange(m), np.arange(k), indexing="ij")
+        for r in (0.0, 4.0):
+            want = dubins_lengths(exits[rows.ravel()], entries[cols.ravel()], r).reshape(m, k)
+            for workers in (None, 1, 3):
+                got = dubins_length_matrix(exits, entries, r, workers=workers)
+                assert got.shape == (m, k) and got.dtype == np.float64
+                np.testing.assert_allclose(got, want, rtol=0, atol=1e-9)
+    assert dubins_length_matrix(exits[:0], entries, 4.0).shape == (0, k)
+    assert dubins_length_matrix(exits, entries[:0], 4.0).shape == (m, 0)
     assert dubins_lengths(exits[:0], exits[:0], 4.0).shape == (0,)
 
 
@@ -475,5 +476,5 @@ def test_bad_shapes_and_options():
         dubins_lengths(np.zeros((2, 2)), np.zeros((2, 2)), 1.0)
     with pytest.raises(ValueError, match="same shape"):
         dubins_lengths(np.zeros((2, 3)), np.zeros((3, 3)), 1.0)
-    with pytest.raises(InvalidOption, match="max_chunk"):
-        dubins_length_matrix(np.zeros((2, 3)), np.zeros((2, 3)), 1.0, max_chunk=0)
+    with pytest.raises(InvalidOption, match="workers"):
+        dubins_length_matrix(np.zeros((2, 3)), np.zeros((2, 3)), 1.0, workers=0)
