@@ -18,6 +18,7 @@ from mission_planner.coverage.solvers.problem import GtspProblem
 from mission_planner.coverage.types import Pass, Pose, TourStep
 
 __all__ = [
+    "WeightCache",
     "arrival_pose",
     "arrival_poses",
     "build_problem",
@@ -53,6 +54,40 @@ def _pose_arrays(passes: list[Pass]) -> tuple[np.ndarray, np.ndarray]:
     return entries.reshape(-1, 3), exits.reshape(-1, 3)
 
 
+class WeightCache:
+    """The last pass-to-pass Dubins matrix, reused where pass ends did not move.
+
+    A tour-aware trim re-cuts a few per cent of the passes it was given (79 of 1,540 ends on
+    Lake Murray ne10m), so rows and columns of unmoved ends are copied instead of solved.
+    """
+
+    def __init__(self) -> None:
+        self._last: tuple[float, np.ndarray, np.ndarray, np.ndarray] | None = None
+
+    def matrix(self, exits: np.ndarray, entries: np.ndarray, turn_radius_m: float) -> np.ndarray:
+        """``dubins_length_matrix(exits, entries, turn_radius_m)``, from the last one in part."""
+        last = self._last
+        if last is None or last[0] != turn_radius_m:
+            out = dubins_length_matrix(exits, entries, turn_radius_m)
+        else:
+            rows, cols = _same_rows(last[1], exits), _same_rows(last[2], entries)
+            old_r, old_c = rows >= 0, cols >= 0
+            out = np.empty((len(exits), len(entries)))
+            out[np.ix_(old_r, old_c)] = last[3][np.ix_(rows[old_r], cols[old_c])]
+            out[~old_r] = dubins_length_matrix(exits[~old_r], entries, turn_radius_m)
+            out[np.ix_(old_r, ~old_c)] = dubins_length_matrix(
+                exits[old_r], entries[~old_c], turn_radius_m
+            )
+        self._last = (turn_radius_m, exits.copy(), entries.copy(), out)
+        return out
+
+
+def _same_rows(old: np.ndarray, new: np.ndarray) -> np.ndarray:
+    """For each row of ``new``, the index of a bit-identical row of ``old`` (-1: none)."""
+    where = {row.tobytes(): i for i, row in enumerate(old)}
+    return np.array([where.get(row.tobytes(), -1) for row in new], dtype=np.int64)
+
+
 def departure_pose(start_xy: tuple[float, float], target: Pose) -> Pose:
     """The start point, facing the target's position."""
     heading = math.atan2(target.y_m - start_xy[1], target.x_m - start_xy[0])
@@ -72,6 +107,7 @@ def build_problem(
     end_xy: tuple[float, float] | None = None,
     *,
     closed: bool = True,
+    cache: WeightCache | None = None,
 ) -> GtspProblem:
     """The dense GTSP over passes x {up, down} plus the start/end vertex 0.
 
@@ -79,11 +115,15 @@ def build_problem(
     with that heading, e.g. the end of an earlier part of the tour). The tour ends at ``end_xy``
     (default: the start point), reached facing away from the last pass's exit; a tour that is
     not ``closed`` ends at its last pass, so every edge back to vertex 0 weighs nothing.
+    ``cache`` keeps the pass-to-pass weights for the next build (see :class:`WeightCache`).
     """
     entries, exits = entry_exit_arrays(passes)
     n_v = 2 * len(passes) + 1
     weights = np.empty((n_v, n_v))
-    weights[1:, 1:] = dubins_length_matrix(exits, entries, turn_radius_m)
+    if cache is None:
+        weights[1:, 1:] = dubins_length_matrix(exits, entries, turn_radius_m)
+    else:
+        weights[1:, 1:] = cache.matrix(exits, entries, turn_radius_m)
     weights[0, 1:] = dubins_lengths(departure_poses(start, entries), entries, turn_radius_m)
     if end_xy is None:
         end_xy = (start.x_m, start.y_m) if isinstance(start, Pose) else start

@@ -11,7 +11,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mission_planner.coverage.graph import build_problem, steps_from_tour, vertices_from_steps
+from mission_planner.coverage.graph import (
+    WeightCache,
+    build_problem,
+    steps_from_tour,
+    vertices_from_steps,
+)
 from mission_planner.coverage.lazy import LazyRounds, TransitModel, solve_lazily
 from mission_planner.coverage.partition import (
     DENSE_MAX_PASSES,
@@ -59,6 +64,7 @@ def solve_tour(
     transits: TransitModel | None = None,
     closed: bool = True,
     initial: tuple[TourStep, ...] | None = None,
+    weights: WeightCache | None = None,
 ) -> SolvedTour:
     """The shortest tour the solver finds from ``start_xy`` over every pass and back (or, not
     ``closed``, ending wherever its last pass ends).
@@ -66,7 +72,7 @@ def solve_tour(
     With ``transits`` the edges the tour uses are priced by that model (lazy evaluation, see
     :mod:`.lazy`) until the tour uses only real transit lengths. ``initial`` (steps over
     these passes) is a tour a warm-starting solver begins from, on the whole lake (not in
-    parts).
+    parts). ``weights`` carries the dense Dubins matrix from one call to the next.
 
     ``tour.lower_bound_m`` is the larger of the solver's own bound (when it has one) and the
     geometric bound of ``transit_lower_bound``: both are valid for the complete graph, so also
@@ -93,7 +99,7 @@ def solve_tour(
         path = tour_to_path(Tour(start, steps, 0.0, closed=closed), passes, turn_radius_m, drive)
         tour = Tour(start, steps, path.transit_length_m, "feasible", bound, closed)
         return SolvedTour(tour, solver, "parts", seconds)
-    problem = build_problem(passes, start_xy, turn_radius_m, closed=closed)
+    problem = build_problem(passes, start_xy, turn_radius_m, closed=closed, cache=weights)
     if graph != "complete":
         problem = reduce(problem, graph)
 

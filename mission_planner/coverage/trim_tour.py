@@ -5,8 +5,9 @@ half of those cuts lengthen a turn by what they save in coverage (see :mod:`.tri
 tour over the first trim's passes says which ends meet; the exact passes are trimmed again
 with those U-turns in the score (same budget, same verification), the tour is carried over
 to them, and the solver gets another try on them, starting from that tour (the native
-solver's warm start). This repeats while the path gets shorter (at most ``MAX_TRIMS``
-trims); every candidate covers at least the target, verified.
+solver's warm start: a short try, as the carried tour is nearly a local optimum already).
+This repeats while the path gets shorter (at most ``MAX_TRIMS`` trims); every candidate
+covers at least the target, verified.
 """
 
 from __future__ import annotations
@@ -14,16 +15,24 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
+from mission_planner.coverage.graph import WeightCache
 from mission_planner.coverage.solve_tour import SolvedTour, solve_tour
-from mission_planner.coverage.solvers import ProgressCallback
+from mission_planner.coverage.solvers import WARM_STARTS, ProgressCallback
 from mission_planner.coverage.tour import tour_to_path, tour_transit_m
 from mission_planner.coverage.trim import Trimmer, tour_turns
 from mission_planner.coverage.types import Pass, Path, Tour, TourStep
 
-__all__ = ["FIRST_SOLVE_SHARE", "MAX_TRIMS", "TrimmedTour", "solve_trimmed"]
+__all__ = ["COLD_SOLVE_SHARE", "MAX_TRIMS", "WARM_SOLVE_SHARE", "TrimmedTour", "solve_trimmed"]
 
-#: Share of the time limit the first solve gets; the later solves share the rest.
-FIRST_SOLVE_SHARE = 0.5
+#: Share of the time limit each later solve gets when it starts from the carried tour: such a
+#: solve converged within 0.1 s on the benchmark lakes, gaining 0-0.2 km, and gained nothing
+#: more in 2 s (Monticello, Jocassee, Lake Murray ne10m at 50/15, Bodensee at 100/30). The first
+#: solve gets the rest.
+WARM_SOLVE_SHARE = 0.05
+#: The same for a solver that cannot start from a given tour: each later solve starts afresh.
+COLD_SOLVE_SHARE = 0.25
+#: Shortest later solve (s), warm or not.
+MIN_LATER_S = 0.05
 #: Trims at most: the first, then tour-aware ones while each finds a shorter path.
 MAX_TRIMS = 3
 
@@ -64,9 +73,10 @@ def solve_trimmed(
 ) -> TrimmedTour:
     """The shortest path found: a tour over the first trim, then, while one gets shorter, the
     best tour over each tour-aware trim (the last tour carried over, or a fresh solve)."""
+    weights = WeightCache()  # a re-trim moves few pass ends: their weights are kept
 
     def solved_over(
-        passes: list[Pass], kept: list[int], share: float, rounds: int, initial: _Candidate | None
+        passes: list[Pass], kept: list[int], seconds: float, rounds: int, initial: _Candidate | None
     ) -> _Candidate:
         solved = solve_tour(
             passes,
@@ -74,21 +84,24 @@ def solve_trimmed(
             turn_radius_m,
             solver=solver,
             graph=graph,
-            time_limit_s=max(time_limit_s * share, 0.1),
+            time_limit_s=seconds,
             seed=seed,
             progress=progress,
             dense_max_passes=dense_max_passes,
             closed=closed,
             initial=None if initial is None else initial.solved.tour.steps,
+            weights=weights,
         )
         return _Candidate(passes, kept, solved, _length(solved.tour, passes), rounds)
 
     def _length(tour: Tour, passes: list[Pass]) -> float:
         return sum(p.length_m for p in passes) + tour_transit_m(tour, passes, turn_radius_m)
 
-    best = solved_over(*trimmer.trim(), FIRST_SOLVE_SHARE, 1, None)
+    later_share = WARM_SOLVE_SHARE if solver in WARM_STARTS else COLD_SOLVE_SHARE
+    first_s = max(time_limit_s * (1.0 - (MAX_TRIMS - 1) * later_share), 0.1)
+    later_s = max(time_limit_s * later_share, MIN_LATER_S)
+    best = solved_over(*trimmer.trim(), first_s, 1, None)
     seconds = best.solved.solve_time_s
-    later_share = (1.0 - FIRST_SOLVE_SHARE) / (MAX_TRIMS - 1)
     for rounds in range(2, MAX_TRIMS + 1):
         tour = best.solved.tour
         turns = tour_turns(tour, best.passes, best.kept, trimmer, turn_radius_m)
@@ -98,7 +111,7 @@ def solve_trimmed(
         dropped = [i for i in range(len(trimmer.passes)) if i not in driven]
         again, kept_again = trimmer.trim(turns, dropped)
         carried = _carried(best, again, kept_again)  # where a warm-starting solver begins
-        candidate = solved_over(again, kept_again, later_share, rounds, carried)
+        candidate = solved_over(again, kept_again, later_s, rounds, carried)
         seconds += candidate.solved.solve_time_s
         if carried is not None:
             carried = dataclasses.replace(carried, length_m=_length(carried.solved.tour, again))

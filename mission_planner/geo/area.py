@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path as FilePath
 from typing import Any
@@ -9,8 +10,6 @@ from typing import Any
 import numpy as np
 import shapely
 from pyproj import CRS, Transformer
-from pyproj.aoi import AreaOfInterest
-from pyproj.database import query_utm_crs_info
 from shapely.geometry import MultiPolygon, Polygon
 from shapely.geometry.base import BaseGeometry
 
@@ -22,22 +21,14 @@ __all__ = ["Area", "load_area", "utm_epsg_for"]
 def utm_epsg_for(lon: float, lat: float) -> int:
     """EPSG code of the WGS84 UTM zone holding (lon, lat): 326zz north, 327zz south.
 
-    The zone is chosen once from the lake's centroid, so a lake straddling a zone border is
-    still planned in one frame (UTM stays accurate a few degrees past its zone edge).
+    The zones are EPSG's plain 6-degree bands (as pyproj's database gives them, without the
+    Norway and Svalbard exceptions of the military grid); a point on a band edge gets the
+    western zone. Arithmetic: pyproj's database query took 60 ms. The zone is chosen once
+    from the lake's centroid, so a lake straddling a zone border is still planned in one
+    frame (UTM stays accurate a few degrees past its zone edge).
     """
-    infos = query_utm_crs_info(
-        datum_name="WGS 84",
-        area_of_interest=AreaOfInterest(lon, lat, lon, lat),
-    )
-    codes = sorted(
-        int(i.code) for i in infos if i.auth_name == "EPSG" and i.code[:3] in ("326", "327")
-    )
-    want = "327" if lat < 0 else "326"
-    for code in codes:
-        if str(code).startswith(want):
-            return code
-    zone = int((lon + 180.0) // 6.0) % 60 + 1  # pyproj knows no zone: fall back to the formula
-    return int(f"{want}{zone:02d}")
+    zone = min(max(math.ceil((lon + 180.0) / 6.0), 1), 60)
+    return (32700 if lat < 0 else 32600) + zone
 
 
 @dataclass(frozen=True)

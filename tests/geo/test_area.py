@@ -25,6 +25,22 @@ def test_utm_zone_from_position(lon, lat, epsg):
     assert utm_epsg_for(lon, lat) == epsg
 
 
+def test_utm_zone_matches_the_epsg_database():
+    """The arithmetic zone is the lowest EPSG UTM code pyproj's database finds at the point,
+    band edges, poles and the antimeridian included."""
+    from pyproj.aoi import AreaOfInterest
+    from pyproj.database import query_utm_crs_info
+
+    for lon in (-180.0, -177.5, -78.0, -77.99, -0.01, 0.0, 3.0, 6.0, 9.3, 179.99, 180.0):
+        for lat in (-79.9, -38.8, -0.01, 0.0, 47.6, 60.0, 78.0, 83.9):
+            infos = query_utm_crs_info(
+                datum_name="WGS 84", area_of_interest=AreaOfInterest(lon, lat, lon, lat)
+            )
+            want = "327" if lat < 0 else "326"
+            codes = sorted(int(i.code) for i in infos if i.code.startswith(want))
+            assert utm_epsg_for(lon, lat) == codes[0], (lon, lat)
+
+
 def test_lake_straddling_a_zone_border_uses_one_zone():
     # 1 degree wide around the 18th zone border at -78: one frame, chosen by the centroid
     area = Area.from_lonlat(MultiPolygon([box(-78.6, 34.0, -77.8, 34.2)]))

@@ -46,7 +46,9 @@ xorshift generator, so one seed with one ``max_iterations`` always gives the sam
 from __future__ import annotations
 
 import itertools
+import os
 import time
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 from numba import njit
@@ -73,6 +75,8 @@ _REVERSAL_ASYMMETRY = 0.01  # mean |w[u,v] - w[tw v, tw u]| / mean w above which
 _BRUTE_FORCE_MAX = 7  # clusters up to which every order is tried (6! = 720 orders)
 _CHUNK_S = 0.05  # target seconds per kernel call between time checks
 _FULL_SCAN_MAX = 400  # clusters up to which reinsertion scans every position
+_MAX_WALKS = 2  # independent walks run side by side (one per core, at most this many)
+_PARALLEL_MIN_CLUSTERS = 200  # clusters from which a second walk pays for its thread
 
 # Kernel parameters, packed into one float array (see _ils for their use).
 _P_DOUBLE_BRIDGE = 0.3  # share of perturbations that are a local double bridge
@@ -181,34 +185,84 @@ def _search(
             ),
         ]
     )
-    problem_arrays = (w, cstart, cmem, twin, nb, nbd, params)
-    st = _State(problem.n_vertices, m, seed)
-    if start is None:
-        _construct(w, cstart, cmem, twin, nb, params, st.tour, st.arcs, *st.links[:3], st.rng)
-    else:
-        _seed_tour(w, twin, *start, st.tour, st.arcs, *st.links[:3])
-    st.queue_all()
-    st.start_walk(_descend(*problem_arrays, *st.search, *st.dp))
-
-    done = 0
-    chunk = 1
-    limit = max_iterations if max_iterations is not None else np.iinfo(np.int64).max
-    while done < limit:
-        if time.perf_counter() - t0 >= time_limit_s or st.costs[1] <= bound + eps:
-            break
-        n = int(min(chunk, limit - done))
-        c0 = time.perf_counter()
-        _ils(n, done, *problem_arrays, *st.search, *st.dp, *st.links, *st.walk)
-        done += n
-        spent = max(time.perf_counter() - c0, 1e-6)
-        remaining = time_limit_s - (time.perf_counter() - t0)
-        chunk = int(max(1, min(chunk * 4, n * _CHUNK_S / spent, n * remaining / spent)))
-        if progress is not None:
-            frac = max((time.perf_counter() - t0) / time_limit_s, done / max(limit, 1))
-            best = float(st.costs[1])
-            progress(min(1.0, frac), best if best < big else None)
+    arrays = (w, cstart, cmem, twin, nb, nbd, params)
+    walk = _Walk(arrays, problem.n_vertices, bound + eps, big, time_limit_s, t0, max_iterations)
+    n_walks = _walks(m, max_iterations)
+    if n_walks == 1:
+        st = walk.run(seed, start, progress)
+    else:  # one walk per core, each from its own seed; the first reports progress
+        with ThreadPoolExecutor(n_walks) as pool:
+            runs = list(
+                pool.map(
+                    lambda k: walk.run(seed + k, start, progress if k == 0 else None),
+                    range(n_walks),
+                )
+            )
+        st = min(runs, key=lambda r: r.costs[1])  # the first of equal ones: deterministic
     status = "optimal" if st.costs[1] <= bound + eps else "feasible"
     return _finish(problem, st.best[1], status, bound, t_call, big, float(st.costs[1]))
+
+
+def _walks(m: int, max_iterations: int | None) -> int:
+    """Independent walks to run side by side: one per core (at most ``_MAX_WALKS``) on
+    instances big enough to pay for a thread, or one."""
+    if m < _PARALLEL_MIN_CLUSTERS:
+        return 1
+    return max(1, min(_MAX_WALKS, os.cpu_count() or 1))
+
+
+class _Walk:
+    """One instance's search: construction (or the warm start), descent, then perturbations
+    until the time limit, the iteration limit or the lower bound."""
+
+    def __init__(
+        self,
+        arrays: tuple,
+        n_vertices: int,
+        stop_at: float,
+        big: float,
+        time_limit_s: float,
+        t0: float,
+        max_iterations: int | None,
+    ) -> None:
+        self.arrays, self.n_vertices, self.stop_at, self.big = arrays, n_vertices, stop_at, big
+        self.time_limit_s, self.t0, self.max_iterations = time_limit_s, t0, max_iterations
+
+    def run(
+        self,
+        seed: int,
+        start: tuple[np.ndarray, np.ndarray] | None,
+        progress: ProgressCallback | None,
+    ) -> _State:
+        w, cstart, cmem, twin, nb, _, params = self.arrays
+        st = _State(self.n_vertices, len(cstart) - 1, seed)
+        if start is None:
+            _construct(w, cstart, cmem, twin, nb, params, st.tour, st.arcs, *st.links[:3], st.rng)
+        else:
+            _seed_tour(w, twin, *start, st.tour, st.arcs, *st.links[:3])
+        st.queue_all()
+        st.start_walk(_descend(*self.arrays, *st.search, *st.dp))
+        done = 0
+        chunk = 1
+        limit = self.max_iterations if self.max_iterations is not None else np.iinfo(np.int64).max
+        while done < limit:
+            elapsed = time.perf_counter() - self.t0
+            if elapsed >= self.time_limit_s or st.costs[1] <= self.stop_at:
+                break
+            n = int(min(chunk, limit - done))
+            c0 = time.perf_counter()
+            _ils(n, done, *self.arrays, *st.search, *st.dp, *st.links, *st.walk)
+            done += n
+            spent = max(time.perf_counter() - c0, 1e-6)
+            remaining = self.time_limit_s - (time.perf_counter() - self.t0)
+            chunk = int(max(1, min(chunk * 4, n * _CHUNK_S / spent, n * remaining / spent)))
+            if progress is not None:
+                frac = max(
+                    (time.perf_counter() - self.t0) / self.time_limit_s, done / max(limit, 1)
+                )
+                best = float(st.costs[1])
+                progress(min(1.0, frac), best if best < self.big else None)
+        return st
 
 
 def _compile_kernels() -> None:
@@ -422,7 +476,7 @@ def _enumerate(
 # looks W up only at its few junctions. prefix[i] are the running sums of arcs[i] (i < 3), so
 # any segment's forward, reversed or reversed-twin cost is O(1).
 
-_INLINE = {"cache": True, "inline": "always"}
+_INLINE = {"cache": True, "inline": "always", "nogil": True}
 
 
 @njit(**_INLINE)
@@ -486,7 +540,7 @@ def _best_between(w, cstart, cmem, c, a, b):  # pragma: no cover
     return best, bx
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _finite_extent(w):  # pragma: no cover - (largest finite |weight|, number of missing arcs)
     top = 0.0
     missing = 0
@@ -507,7 +561,7 @@ def _copy_rows(dst, src, rows):  # pragma: no cover - explicit loops compile far
             dst[i, j] = src[i, j]
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _refresh(tour, arcs, prefix):  # pragma: no cover - positions and prefix sums
     ordr, pos = tour[0], tour[2]
     m = ordr.size
@@ -518,7 +572,7 @@ def _refresh(tour, arcs, prefix):  # pragma: no cover - positions and prefix sum
         prefix[2, t + 1] = prefix[2, t] + arcs[2, t]
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _place(w, cstart, cmem, twin, tour, prefix, s, seg, rev, mode, a, b):  # pragma: no cover
     """Cheapest cost of the segment (start s, seg clusters) placed between vertices a and b.
 
@@ -566,7 +620,7 @@ def _place(w, cstart, cmem, twin, tour, prefix, s, seg, rev, mode, a, b):  # pra
     return best1 + inner + best2, bx, by
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _commit(w, twin, tour, arcs, prefix, tmp, tmpa, j1, j2, j3, j4, j5):  # pragma: no cover
     """tmp -> tour, then re-cost the junction arcs j1..j5 (any index, taken modulo m)."""
     ordr, vt = tour[0], tour[1]
@@ -579,7 +633,7 @@ def _commit(w, twin, tour, arcs, prefix, tmp, tmpa, j1, j2, j3, j4, j5):  # prag
     _refresh(tour, arcs, prefix)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _copy_run(tour, arcs, tmp, tmpa, t, k, n):  # pragma: no cover
     """Copy n positions from t on (cyclic) to tmp from k on, each with its outgoing arc."""
     m = tour.shape[1]
@@ -591,7 +645,7 @@ def _copy_run(tour, arcs, tmp, tmpa, t, k, n):  # pragma: no cover
             tmpa[i, k + u] = arcs[i, tt]
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _apply_move(
     w, twin, tour, arcs, prefix, tmp, tmpa, s, seg, rev, mode, q, x, y
 ):  # pragma: no cover
@@ -634,7 +688,7 @@ def _apply_move(
     _commit(w, twin, tour, arcs, prefix, tmp, tmpa, k0 - 1, k0, k0 + seg - 2, k0 + seg - 1, m - 1)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _improve(
     c0, w, cstart, cmem, twin, nb, nbd, params, tour, arcs, prefix, tmp, tmpa, queue, inq
 ):  # pragma: no cover
@@ -731,7 +785,7 @@ def _improve(
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _cluster_opt(w, cstart, cmem, ordr, pos, anchor, dist, parent, out):  # pragma: no cover
     """Optimal vertices for the cluster order ``ordr`` (shortest path per anchor vertex).
 
@@ -780,7 +834,7 @@ def _cluster_opt(w, cstart, cmem, ordr, pos, anchor, dist, parent, out):  # prag
     return best
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _descend(
     w, cstart, cmem, twin, nb, nbd, params, tour, arcs, prefix, tmp, tmpa, queue, inq,
     dist, parent, newv,
@@ -816,7 +870,7 @@ def _descend(
         _refresh(tour, arcs, prefix)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _best_insertion(w, cstart, cmem, nb, c, start, lk, removed, full):  # pragma: no cover
     """Cheapest (after-cluster, vertex) for inserting cluster c into the linked-list tour."""
     nxt, prv, vsel = lk[0], lk[1], lk[2]
@@ -856,7 +910,7 @@ def _best_insertion(w, cstart, cmem, nb, c, start, lk, removed, full):  # pragma
     return b_after, b_x
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _link_after(c, a, x, lk):  # pragma: no cover
     nxt, prv = lk[0], lk[1]
     b = nxt[a]
@@ -867,7 +921,7 @@ def _link_after(c, a, x, lk):  # pragma: no cover
     lk[2, c] = x
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _to_arrays(tour, arcs, lk, arcs_c, start):  # pragma: no cover - linked list -> tour arrays
     c = start
     for t in range(tour.shape[1]):
@@ -878,7 +932,7 @@ def _to_arrays(tour, arcs, lk, arcs_c, start):  # pragma: no cover - linked list
         c = lk[0, c]
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _construct(
     w, cstart, cmem, twin, nb, params, tour, arcs, lk, removed, arcs_c, rng
 ):  # pragma: no cover
@@ -920,7 +974,7 @@ def _construct(
     _to_arrays(tour, arcs, lk, arcs_c, c0)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _seed_tour(w, twin, verts, clusters, tour, arcs, lk, removed, arcs_c):  # pragma: no cover
     """The given tour (vertex and cluster by position) as the search's linked list and arrays."""
     m = verts.size
@@ -935,7 +989,7 @@ def _seed_tour(w, twin, verts, clusters, tour, arcs, lk, removed, arcs_c):  # pr
     _to_arrays(tour, arcs, lk, arcs_c, clusters[0])
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _double_bridge(
     w, twin, params, tour, arcs, prefix, tmp, tmpa, queue, inq, rng
 ):  # pragma: no cover
@@ -959,7 +1013,7 @@ def _double_bridge(
         _push(tour[0, t], queue, inq)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _remove_insert(
     w, cstart, cmem, twin, nb, params, tour, arcs, queue, inq, lk, removed, arcs_c, dirty, rng
 ):  # pragma: no cover
@@ -1036,7 +1090,7 @@ def _remove_insert(
     _to_arrays(tour, arcs, lk, arcs_c, start)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _ils(
     n_iter, it0, w, cstart, cmem, twin, nb, nbd, params, tour, arcs, prefix, tmp, tmpa, queue,
     inq, dist, parent, newv, lk, removed, arcs_c, dirty, cur, cur_a, best, best_a, costs, rng,
