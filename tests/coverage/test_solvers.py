@@ -7,6 +7,7 @@ iteration limit wherever a result is asserted, so those tests do not depend on m
 
 from __future__ import annotations
 
+import os
 from functools import cache
 from pathlib import Path
 
@@ -276,3 +277,20 @@ def test_native_warm_start_is_never_worse_and_checked() -> None:
         native_solver.solve(problem, time_limit_s=1, initial=start[:-1])
     with pytest.raises(InvalidOption, match="visit each of the 40 clusters once"):
         native_solver.solve(problem, time_limit_s=1, initial=np.r_[start[:-1], start[0]])
+
+
+def test_native_walks_side_by_side_give_the_best_of_their_seeds(monkeypatch) -> None:
+    """On a big instance each core runs its own seeded walk; the answer is the shorter one,
+    and with an iteration limit it is the same every time."""
+    problem = _random_problem(native_solver._PARALLEL_MIN_CLUSTERS + 10, 2, seed=8)
+    assert native_solver._walks(problem.n_clusters, None) == min(2, os.cpu_count() or 1)
+    both = [native_solver.solve(problem, time_limit_s=60, seed=4, max_iterations=300)]
+    both.append(native_solver.solve(problem, time_limit_s=60, seed=4, max_iterations=300))
+    assert np.array_equal(both[0].tour, both[1].tour)
+    monkeypatch.setattr(native_solver, "_walks", lambda m, limit: 1)
+    alone = [
+        native_solver.solve(problem, time_limit_s=60, seed=s, max_iterations=300) for s in (4, 5)
+    ]
+    walks = min(2, os.cpu_count() or 1)
+    assert both[0].cost == pytest.approx(min(a.cost for a in alone[:walks]))
+    check_solution(problem, both[0])
