@@ -332,17 +332,14 @@ class _Model:
     def _sample(self, lake: MultiPolygon | Polygon) -> None:
         """Lattice points (m, k) * g of every end zone, deduplicated, inside the lake."""
         g, h = self.g, self.h
-        blocks = []
-        for i in np.flatnonzero(self.movable):
-            m = np.arange(math.ceil((self.u[i] - h) / g), math.floor((self.u[i] + h) / g) + 1)
-            for v0, v1 in (
-                (self.hi[i] - self.depth[i, _TOP] - g, self.hi[i] + h + g),
-                (self.lo[i] - h - g, self.lo[i] + self.depth[i, _BOTTOM] + g),
-            ):
-                k = np.arange(math.ceil(v0 / g), math.floor(v1 / g) + 1)
-                mm, kk = np.meshgrid(m, k, indexing="ij")
-                blocks.append(np.column_stack([mm.ravel(), kk.ravel()]))
-        mk = _unique_rows(np.concatenate(blocks)) if blocks else np.zeros((0, 2), np.int64)
+        i = np.flatnonzero(self.movable)
+        m0, m1 = np.ceil((self.u[i] - h) / g), np.floor((self.u[i] + h) / g)
+        top = (self.hi[i] - self.depth[i, _TOP] - g, self.hi[i] + h + g)
+        bottom = (self.lo[i] - h - g, self.lo[i] + self.depth[i, _BOTTOM] + g)
+        k0 = np.ceil(np.r_[top[0], bottom[0]] / g)
+        k1 = np.floor(np.r_[top[1], bottom[1]] / g)
+        mk = _lattice_blocks(np.r_[m0, m0], np.r_[m1, m1], k0, k1)
+        mk = _unique_rows(mk) if len(mk) else np.zeros((0, 2), np.int64)
         xy = (mk[:, :1] * g) * self.nrm + (mk[:, 1:] * g) * self.e
         shapely.prepare(lake)
         keep = shapely.contains_xy(lake, xy[:, 0], xy[:, 1])
@@ -489,6 +486,19 @@ def _distinct(values: np.ndarray) -> np.ndarray:
     took 2.4 s on 2 million keys here, against 0.03 s sorted."""
     ordered = np.sort(values)
     return ordered[np.r_[True, ordered[1:] != ordered[:-1]]] if len(ordered) else ordered
+
+
+def _lattice_blocks(m0: np.ndarray, m1: np.ndarray, k0: np.ndarray, k1: np.ndarray) -> np.ndarray:
+    """Every integer (m, k) with m0 <= m <= m1 and k0 <= k <= k1, block after block, as rows
+    (one meshgrid per block was 0.1 s of Python on a lake's 1,500 pass ends)."""
+    nm = np.maximum(m1 - m0 + 1, 0).astype(np.int64)
+    nk = np.maximum(k1 - k0 + 1, 0).astype(np.int64)
+    size = nm * nk
+    block = np.repeat(np.arange(len(size)), size)
+    offset = np.arange(len(block)) - np.repeat(np.cumsum(size) - size, size)
+    m = m0.astype(np.int64)[block] + offset // nk[block]
+    k = k0.astype(np.int64)[block] + offset % nk[block]
+    return np.column_stack([m, k])
 
 
 def _unique_rows(mk: np.ndarray) -> np.ndarray:

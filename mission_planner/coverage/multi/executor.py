@@ -14,6 +14,7 @@ from concurrent.futures import ProcessPoolExecutor
 from types import TracebackType
 from typing import Protocol, TypeVar
 
+from mission_planner.coverage.solvers import native
 from mission_planner.errors import InvalidOption
 
 __all__ = ["Executor", "ProcessExecutor", "SerialExecutor", "default_executor"]
@@ -59,7 +60,8 @@ class ProcessExecutor:
         self._pool: ProcessPoolExecutor | None = None
 
     def _new_pool(self, workers: int) -> ProcessPoolExecutor:
-        return ProcessPoolExecutor(workers, mp_context=mp.get_context(self.start_method))
+        context = mp.get_context(self.start_method)
+        return ProcessPoolExecutor(workers, mp_context=context, initializer=_one_core_each)
 
     def __enter__(self) -> ProcessExecutor:
         if self._pool is None:
@@ -84,6 +86,11 @@ class ProcessExecutor:
             return list(self._pool.map(fn, work))
         with self._new_pool(min(self.max_workers, len(work))) as pool:
             return list(pool.map(fn, work))
+
+
+def _one_core_each() -> None:
+    """In a pool worker: one solver walk at a time, as the other workers use the other cores."""
+    native.use_cores(1)
 
 
 def default_executor() -> Executor:

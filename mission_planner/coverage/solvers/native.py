@@ -65,7 +65,7 @@ from mission_planner.coverage.solvers.problem import (
 )
 from mission_planner.errors import InfeasiblePlan, InvalidOption, SolverGaveUp
 
-__all__ = ["solve"]
+__all__ = ["solve", "use_cores"]
 
 _K = 10  # neighbour-list length (clusters)
 _MAX_SEGMENT = 2  # longest or-opt segment where a reversal costs what the forward run costs ...
@@ -76,6 +76,7 @@ _BRUTE_FORCE_MAX = 7  # clusters up to which every order is tried (6! = 720 orde
 _CHUNK_S = 0.05  # target seconds per kernel call between time checks
 _FULL_SCAN_MAX = 400  # clusters up to which reinsertion scans every position
 _MAX_WALKS = 2  # independent walks run side by side (one per core, at most this many)
+_walk_cores: int | None = None  # cores this process may use for walks (None: all; see use_cores)
 _PARALLEL_MIN_CLUSTERS = 200  # clusters from which a second walk pays for its thread
 
 # Kernel parameters, packed into one float array (see _ils for their use).
@@ -203,12 +204,19 @@ def _search(
     return _finish(problem, st.best[1], status, bound, t_call, big, float(st.costs[1]))
 
 
+def use_cores(n: int | None) -> None:
+    """Let this process's solves run walks on ``n`` cores (None: all of them). A pool of
+    solver processes gives each one core, so that walks do not compete for the same cores."""
+    global _walk_cores
+    _walk_cores = n
+
+
 def _walks(m: int, max_iterations: int | None) -> int:
     """Independent walks to run side by side: one per core (at most ``_MAX_WALKS``) on
     instances big enough to pay for a thread, or one."""
     if m < _PARALLEL_MIN_CLUSTERS:
         return 1
-    return max(1, min(_MAX_WALKS, os.cpu_count() or 1))
+    return max(1, min(_MAX_WALKS, _walk_cores or os.cpu_count() or 1))
 
 
 class _Walk:
