@@ -14,7 +14,9 @@ Every lake is planned at each ``--targets`` coverage target (1 = exact passes, t
 ``--time-limit``, and once more at ``--fast-target`` with the solver limit cut so that the
 whole plan takes <= ``--time-share`` x F2C's time: the limit is that budget less the plan's
 measured non-solver time (from the run before), less a safety margin. Every run is a fresh
-process; timings on a shared 2-core machine are noisy. Prints JSON lines and a table, writes
+process; timings on this shared 2-core machine vary by up to a fifth from run to run, so the
+fast run is repeated (``--fast-repeats``, default 3) and the run with the median time is
+reported, with all the times beside it. Prints JSON lines and a table, writes
 bench/results/<name>.json/.md.
 
 Our tours end where their last pass ends (``--finish anywhere``), as F2C's do: its route
@@ -129,7 +131,17 @@ def lake_rows(lake: str, args: argparse.Namespace) -> list[dict[str, Any]]:
     fast_base = next((r for r in rows if r["target"] == args.fast_target and "time_s" in r), None)
     if f_time is not None and fast_base is not None:
         limit = fast_limit(fast_base, f_time, args.time_share)
-        rows.append(_one(head, f2c, lake, args, limit, args.fast_target, "fast"))
+        repeats = [
+            _one(head, f2c, lake, args, limit, args.fast_target, "fast")
+            for _ in range(args.fast_repeats)
+        ]
+        timed = sorted((r for r in repeats if "time_s" in r), key=lambda r: r["time_s"])
+        if not timed:
+            rows.append(repeats[0])
+            return rows
+        median = timed[(len(timed) - 1) // 2]
+        median["fast_times_s"] = "/".join(f"{r['time_s']:.2f}" for r in timed)
+        rows.append(median)
     return rows
 
 
@@ -160,6 +172,7 @@ def main() -> None:
     parser.add_argument("--targets", default="1,0.995", help="coverage targets, comma-separated")
     parser.add_argument("--fast-target", type=float, default=0.995)
     parser.add_argument("--time-share", type=float, default=0.1, help="of F2C's time, fast run")
+    parser.add_argument("--fast-repeats", type=int, default=3, help="fast runs (median time)")
     parser.add_argument(
         "--finish", default="anywhere", help="where our tours end: anywhere (as F2C's) or start"
     )
@@ -187,6 +200,7 @@ def main() -> None:
             ("transit_ratio", "transit ratio", ".2f"),
             ("time_s", "our time s", ".1f"),
             ("time_ratio", "time ratio", ".3f"),
+            ("fast_times_s", "fast runs s", ""),
             ("coverage", "coverage", ".4f"),
             ("outside_pct", "outside %", ".1f"),
             ("peak_rss_mb", "peak MB", ".0f"),

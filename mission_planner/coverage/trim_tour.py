@@ -33,8 +33,10 @@ WARM_SOLVE_SHARE = 0.05
 COLD_SOLVE_SHARE = 0.25
 #: Shortest later solve (s), warm or not.
 MIN_LATER_S = 0.05
-#: Trims at most: the first, then tour-aware ones while each finds a shorter path.
-MAX_TRIMS = 3
+#: Trims at most: the first, then tour-aware ones while each finds a shorter path. A third
+#: trim saved 0 to 0.13 km (at most 0.02 %) on the five benchmark lakes, for 0.1-0.5 s of
+#: trimming, verifying and re-solving: measured, not worth it.
+MAX_TRIMS = 2
 
 
 @dataclass(frozen=True)

@@ -9,7 +9,12 @@ import numpy as np
 import pytest
 
 from mission_planner.coverage.dubins import dubins_lengths
-from mission_planner.coverage.graph import build_problem, entry_exit_arrays, steps_from_tour
+from mission_planner.coverage.graph import (
+    WeightCache,
+    build_problem,
+    entry_exit_arrays,
+    steps_from_tour,
+)
 from mission_planner.coverage.solvers import solve
 from mission_planner.coverage.tour import tour_to_path
 from mission_planner.coverage.types import COVERAGE, Pass, Pose, Tour, TourStep
@@ -37,6 +42,23 @@ def test_vertices_and_weights():
     want = dubins_lengths(exits[0:1], entries[3:4], 15.0)[0]
     assert problem.weights[1, 4] == pytest.approx(want)
     assert np.all(np.isinf(np.diag(problem.weights)[1:]))
+
+
+def test_weight_cache_reuses_unmoved_ends_and_equals_a_fresh_build():
+    """Passes re-cut, dropped and reordered between builds: the cached matrix is the one built
+    from scratch, every time, and a new radius starts afresh."""
+    passes = _passes(12)
+    cache = WeightCache()
+    rng = np.random.default_rng(3)
+    for radius in (15.0, 15.0, 15.0, 9.0):
+        fresh = build_problem(passes, (-50.0, -50.0), radius, closed=False)
+        cached = build_problem(passes, (-50.0, -50.0), radius, closed=False, cache=cache)
+        np.testing.assert_array_equal(cached.weights, fresh.weights)
+        moved = rng.choice(len(passes), 3, replace=False)
+        passes = [
+            Pass(k, 0, p.a, (p.b[0], p.b[1] - 7.0) if p.index in moved else p.b, p.width_m)
+            for k, p in enumerate(passes[2:][::-1] + passes[:1])  # one dropped
+        ]
 
 
 def test_tour_path_is_continuous_and_drives_each_pass_once():

@@ -15,7 +15,7 @@ from mission_planner.coverage.passes import make_passes
 from mission_planner.coverage.solve_tour import solve_tour
 from mission_planner.coverage.tour import tour_to_path, tour_transit_m
 from mission_planner.coverage.trim import Trimmer, passes_coverage, tour_turns
-from mission_planner.coverage.trim_tour import _Candidate, _carried
+from mission_planner.coverage.trim_tour import MAX_TRIMS, _Candidate, _carried
 from mission_planner.coverage.types import Pass, Pose, Tour, TourStep
 from mission_planner.planner import plan
 from mission_planner.testing.checks import check_path, check_path_drives_passes
@@ -108,7 +108,7 @@ def test_plan_at_a_target_trims_for_its_tour_and_verifies():
     kw = {"swath_width": 60.0, "turn_radius": 25.0, "time_limit_s": 1.0, "seed": 2}
     result = plan(GEODATA / "sample_lake.geojson", coverage_target=0.99, **kw)
     s = result.summary
-    assert 1 <= s["trim_rounds"] <= 3 and s["coverage_fraction"] >= 0.99
+    assert 1 <= s["trim_rounds"] <= MAX_TRIMS and s["coverage_fraction"] >= 0.99
     check_path(result.path, 25.0)
     check_path_drives_passes(result.path, result.tour, result.passes)
     assert s["total_length_m"] == pytest.approx(result.path.length_m)
