@@ -92,6 +92,13 @@ def main() -> None:
     _plot(rows)
 
 
+#: One colour per graph, one line style per solver: twelve series stay apart.
+SOLVER_STYLE = {
+    "native": {"linestyle": "-", "marker": "o"},
+    "ortools": {"linestyle": "--", "marker": "s", "markerfacecolor": "none"},
+}
+
+
 def _plot(rows: list[dict]) -> None:
     fig, axes = plt.subplots(2, 2, figsize=(12, 9))
     for col, field in enumerate(FIELDS):
@@ -99,7 +106,7 @@ def _plot(rows: list[dict]) -> None:
             (("radius_m", "swath_m", 10.0), ("swath_m", "radius_m", 15.0))
         ):
             ax = axes[row_i, col]
-            for graph in GRAPHS:
+            for colour, graph in enumerate(GRAPHS):
                 for solver in sorted({r["solver"] for r in rows}):
                     pts = sorted(
                         (r[vary], r["tour_m"])
@@ -111,7 +118,12 @@ def _plot(rows: list[dict]) -> None:
                         and "tour_m" in r
                     )
                     if pts:
-                        ax.plot(*zip(*pts, strict=True), marker="o", label=f"{graph} / {solver}")
+                        ax.plot(
+                            *zip(*pts, strict=True),
+                            color=f"C{colour}",
+                            **SOLVER_STYLE.get(solver, {}),
+                            label=f"{graph} / {solver}",
+                        )
             ax.set_title(f"{field}: {'radius' if vary == 'radius_m' else 'footprint'} varied")
             ax.set_xlabel("turn radius" if vary == "radius_m" else "footprint (swath)")
             ax.set_ylabel("tour length m")
