@@ -121,7 +121,7 @@ def _plot(rows: list[dict]) -> None:
                         ax.plot(
                             *zip(*pts, strict=True),
                             color=f"C{colour}",
-                            **SOLVER_STYLE.get(solver, {}),
+                            **SOLVER_STYLE.get(solver, {"marker": "o"}),
                             label=f"{graph} / {solver}",
                         )
             ax.set_title(f"{field}: {'radius' if vary == 'radius_m' else 'footprint'} varied")
