@@ -78,6 +78,15 @@ def add_simulate_command(sub: argparse._SubParsersAction) -> None:
         help="fly at this speed (default: the mission's DO_CHANGE_SPEED)",
     )
     p.add_argument(
+        "--cruise-speed",
+        type=float,
+        default=None,
+        metavar="M/S",
+        help="the vehicle's own speed (Rover WP_SPEED, Plane AIRSPEED_CRUISE), flown until the "
+        "autopilot accepts a DO_CHANGE_SPEED (a boat refuses one before its first waypoint); "
+        "default: boat 2 m/s, plane 18 m/s",
+    )
+    p.add_argument(
         "--turn-radius",
         type=float,
         default=None,
@@ -125,13 +134,18 @@ def run_simulate(args: argparse.Namespace) -> int:
     params = SimParams.for_vehicle(
         inputs.vehicle,
         speed_m_s=args.speed,
+        cruise_speed_m_s=args.cruise_speed,
         turn_radius_m=args.turn_radius,
         wp_radius_m=args.wp_radius,
         l1_period_s=args.l1_period,
         current_m_s=flow,
     )
     result = simulate(inputs.mission, params, inputs.area.from_lonlat_xy)
-    speed = f"{params.speed_m_s:g} m/s" if params.speed_m_s else "mission speed"
+    speed = (
+        f"{params.speed_m_s:g} m/s"
+        if params.speed_m_s
+        else f"mission speed, {params.cruise_speed_m_s:g} m/s until it takes"
+    )
     medium = "wind" if inputs.vehicle == "plane" else "current"
     source = (
         f"simulated {inputs.vehicle} ({speed}, turn radius {params.turn_radius_m:g} m, "

@@ -248,13 +248,24 @@ def build_items(
             _q_deg(home_lon),
             alt,
         )
-    add(MavCmd.DO_CHANGE_SPEED, MavFrame.MISSION, (profile.speed_type, profile.speed_m_s, -1.0))
+    speed = (profile.speed_type, profile.speed_m_s, -1.0)
+    if profile.name == "plane":
+        add(MavCmd.DO_CHANGE_SPEED, MavFrame.MISSION, speed)
 
+    # A boat's speed goes after its first waypoint, which is always written (at the start, even
+    # where that is home): ArduRover enters AUTO in Loiter (ModeAuto::_enter, boats), and
+    # ModeAuto::set_desired_speed hands a DO_CHANGE_SPEED met there to ModeLoiter, which refuses
+    # it (Mode::set_desired_speed returns false), so the survey would run at WP_SPEED. Once the
+    # first waypoint completes, the submode is WP and AR_WPNav::set_speed_max keeps the speed
+    # for every later leg (Rover/mode_auto.cpp, libraries/AR_WPNav/AR_WPNav.cpp).
+    boat = profile.name != "plane"
     start_off_home = _distance_m(home_lat, home_lon, lat[0], lon[0]) > profile.acceptance_radius_m
     passes_begun = 0
     for i in range(len(points)):
-        if i > 0 or start_off_home:
+        if i > 0 or start_off_home or boat:
             waypoint(i)
+        if i == 0 and boat:
+            add(MavCmd.DO_CHANGE_SPEED, MavFrame.MISSION, speed)
         if camera_trigger_m is not None:
             if points.ends_pass(i):
                 trigger(0.0)

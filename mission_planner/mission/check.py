@@ -103,6 +103,10 @@ def track_inside(
     return float(inside.mean()), (float(first[0]), float(first[1]))
 
 
+# A leg shorter than this goes nowhere and covers nothing (metres).
+_ZERO_LEG_M = 1e-6
+
+
 def coverage_legs(
     track_xy: np.ndarray,
     passes: Sequence[Pass],
@@ -127,7 +131,8 @@ def coverage_legs(
     found, _ = tree.query(flat, "dwithin", distance=np.tile(reach, len(a)))
     on = np.zeros(len(flat), dtype=bool)
     on[found] = True
-    along = np.flatnonzero(on.reshape(samples.shape[:2]).all(axis=1))
+    moves = np.hypot(*(b - a).T) > _ZERO_LEG_M  # e.g. home to a boat's start waypoint there
+    along = np.flatnonzero(on.reshape(samples.shape[:2]).all(axis=1) & moves)
     return [track_xy[k : k + 2] for k in along]
 
 

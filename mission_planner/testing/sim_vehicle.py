@@ -8,7 +8,13 @@ steady current or wind added to the velocity. A boat holds its commanded *ground
 Guidance follows ArduPilot closely enough to matter for coverage:
 
 * mission items run as AP_Mission runs them: NAV commands in order, the DO commands after a
-  NAV command once it completes (DO_CHANGE_SPEED sets the speed; markers do nothing);
+  NAV command once it completes (``AP_Mission::advance_current_nav_cmd``; markers do nothing);
+* DO_CHANGE_SPEED: a plane takes it anywhere; a boat starts AUTO at WP_SPEED in Loiter
+  (``ModeAuto::_enter`` calls ``wp_nav.init()``, then ``start_loiter()`` for boats) and refuses
+  a speed while loitering (``ModeAuto::set_desired_speed`` passes it to ModeLoiter, whose
+  ``set_desired_speed`` is ``Mode``'s ``return false``): before its first waypoint, or during
+  a waypoint's hold time. Taken in the WP submode, it lasts for every later leg
+  (``AR_WPNav::set_speed_max``);
 * a waypoint is reached inside its acceptance radius or once the vehicle has crossed the line
   through it square to the leg (``location_passed_point``): boats use WP_RADIUS, planes the
   item's own radius (param2) or ``turn_distance(WP_RADIUS, next turn)`` (``Plane::verify_nav_wp``);
@@ -64,7 +70,8 @@ class SimParams:
     """How the simulated vehicle behaves (SI units; headings inside are CCW from east).
 
     ``speed_m_s`` forces one speed (the mission's DO_CHANGE_SPEED is then ignored);
-    otherwise the vehicle starts at ``cruise_speed_m_s`` and follows DO_CHANGE_SPEED.
+    otherwise the vehicle starts at ``cruise_speed_m_s``, its own parameter (Rover WP_SPEED,
+    Plane AIRSPEED_CRUISE), and follows the DO_CHANGE_SPEEDs the autopilot accepts.
     ``current_m_s`` is the velocity (east, north) of the water for a boat, the air for a plane.
     ``dt_s`` None picks a step of about a metre (less on tight turns). ``time_limit_s`` None
     allows four times the mission's length at cruise speed, plus ten minutes.
@@ -217,6 +224,7 @@ class SimVehicle:
         self._last_target: tuple[float, float] | None = None
         self._no_crosstrack_next = False
         self._nav: _Nav | None = None
+        self._loitering = params.vehicle == "boat"  # ArduRover's AUTO starts in Loiter
         first = self._first_target(1)
         if start_heading_rad is not None:
             self.heading = start_heading_rad
@@ -254,11 +262,16 @@ class SimVehicle:
         self._finish("mission complete", completed=True)
 
     def _do(self, item: MissionItem) -> None:
-        if (
-            item.command == MavCmd.DO_CHANGE_SPEED
-            and item.param2 > 0
-            and self.params.speed_m_s is None
-        ):
+        if item.command != MavCmd.DO_CHANGE_SPEED or item.param2 <= 0:
+            return
+        if self._loitering:
+            self.notes.append(
+                f"item {item.seq}: DO_CHANGE_SPEED {item.param2:g} m/s refused (ArduRover is in "
+                f"AUTO's Loiter there: before the first waypoint or during a hold); the boat "
+                f"keeps {self.speed_cmd:g} m/s"
+            )
+            return
+        if self.params.speed_m_s is None:
             self.speed_cmd = item.param2
 
     def _start_nav(self, item: MissionItem) -> bool:
@@ -296,6 +309,7 @@ class SimVehicle:
         if cmd == MavCmd.NAV_WAYPOINT and p.vehicle == "boat":
             nav.hold_s = max(0.0, float(int(item.param1)))
         self._nav = nav
+        self._loitering = False  # the WP submode
         return True
 
     def _acceptance(self, item: MissionItem, nav: _Nav) -> float:
@@ -404,6 +418,7 @@ class SimVehicle:
                 self._finish(f"holding at item {nav.seq} (unlimited loiter)", completed=True)
             elif nav.hold_s > 0:
                 nav.kind = "hold"
+                self._loitering = True  # ModeAuto::do_nav_wp: a delay is spent in Loiter
                 self.vx = self.vy = 0.0
             else:
                 self._complete(nav)

@@ -69,7 +69,8 @@ def test_collinear_straights_become_one_leg_but_pass_boundaries_stay():
     np.testing.assert_allclose(pts.xy_m, [[0, 0], [50, 0], [150, 0]], atol=1e-9)
     assert pts.kind_in == (None, TRANSIT, COVERAGE)
     m = build_mission(Path(tuple(segs)), PROJ.to_lonlat, PROFILES["boat"], home_lonlat=PROJ.origin)
-    assert sum(it.command == MavCmd.NAV_WAYPOINT for it in m.items[1:]) == 2
+    # The start (at home: a boat's speed follows its first waypoint), then the two leg ends.
+    assert sum(it.command == MavCmd.NAV_WAYPOINT for it in m.items[1:]) == 3
 
 
 @pytest.mark.parametrize(("radius", "tol"), [(8.0, 0.3), (8.0, 0.05), (50.0, 0.3), (3.0, 1.0)])
@@ -137,9 +138,13 @@ def test_camera_trigger_on_at_pass_start_off_at_pass_end():
     assert len(plain.items) == len(items) - 8
 
 
-def test_boat_sequence_speed_waypoints_then_rtl_or_hold():
+def test_boat_sequence_start_waypoint_speed_waypoints_then_rtl_or_hold():
     m = build_mission(lawnmower_path(2), PROJ.to_lonlat, PROFILES["boat"], home_lonlat=PROJ.origin)
-    speed = m.items[1]
+    # ArduRover refuses a DO_CHANGE_SPEED met before the first waypoint (AUTO starts in Loiter),
+    # so the start is a waypoint even at home, and the speed follows it.
+    first, speed = m.items[1], m.items[2]
+    assert first.command == MavCmd.NAV_WAYPOINT
+    assert (first.x, first.y) == (m.items[0].x, m.items[0].y)
     assert speed.command == MavCmd.DO_CHANGE_SPEED
     assert (speed.param1, speed.param2) == (1.0, PROFILES["boat"].speed_m_s)  # ground speed
     assert m.items[-1].command == MavCmd.NAV_RETURN_TO_LAUNCH

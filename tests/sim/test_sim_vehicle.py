@@ -11,7 +11,7 @@ from mission_planner.errors import InvalidOption
 from mission_planner.flown import flown_report, mission_geometry
 from mission_planner.geo import load_area
 from mission_planner.mission import MavCmd, MavFrame, Mission, MissionItem, home_item
-from mission_planner.testing.sim_vehicle import SimParams, SimVehicle, simulate
+from mission_planner.testing.sim_vehicle import SimParams, SimResult, SimVehicle, simulate
 from tests.sim.sim_support import PROJ, lawnmower_mission, rectangle_lake
 
 
@@ -122,3 +122,34 @@ def test_bad_parameters_are_refused_with_the_reason():
         SimParams.for_vehicle("boat", turn_radius_m=0.0)
     with pytest.raises(InvalidOption, match="boat, plane"):
         SimParams(vehicle="copter", turn_radius_m=1, wp_radius_m=1, cruise_speed_m_s=1)
+
+
+def _pass_speeds(mission: Mission, params: SimParams) -> tuple[np.ndarray, SimResult]:
+    """Ground speed of every step flown on a pass (m/s), and the flight."""
+    result = simulate(mission, params, PROJ.to_xy)
+    track = result.track
+    on_pass = mission_geometry(mission, PROJ.to_xy).pass_index(track.seq) > 0
+    step = np.hypot(np.diff(track.x_m), np.diff(track.y_m)) / np.diff(track.t_s)
+    return step[on_pass[1:]], result
+
+
+def test_a_boat_refuses_a_speed_before_its_first_waypoint_and_runs_at_wp_speed():
+    # What ArduRover SITL did with the missions written before the fix
+    # (../shared/sitl_records/README.md): AUTO starts in Loiter, which refuses DO_CHANGE_SPEED.
+    mission = _line_mission([(300.0, 0.0), (300.0, 40.0)], speed=2.0)
+    result = simulate(mission, SimParams.for_vehicle("boat", cruise_speed_m_s=5.0), PROJ.to_xy)
+    assert result.time_s == pytest.approx((298.0 + 40.0) / 5.0, rel=0.03)
+    assert any("DO_CHANGE_SPEED 2 m/s refused" in note for note in result.notes)
+
+
+def test_the_planned_boat_mission_runs_its_passes_at_the_survey_speed_whatever_wp_speed():
+    mission = lawnmower_mission(speed_m_s=2.0)
+    speeds, result = _pass_speeds(mission, SimParams.for_vehicle("boat", cruise_speed_m_s=5.0))
+    assert result.completed and not result.notes
+    assert np.median(speeds) == pytest.approx(2.0, abs=0.02) and speeds.max() < 2.1
+
+
+def test_a_plane_takes_its_speed_before_the_first_waypoint():
+    mission = lawnmower_mission("plane", turn_radius_m=8.0, speed_m_s=12.0)
+    speeds, _ = _pass_speeds(mission, SimParams.for_vehicle("plane", cruise_speed_m_s=22.0))
+    assert np.median(speeds) == pytest.approx(12.0, abs=0.2)
