@@ -18,6 +18,7 @@ from typing import Any, TextIO
 from mission_planner.coverage.types import Path
 from mission_planner.errors import MissionPlannerError
 from mission_planner.link import BACKENDS, connect
+from mission_planner.link.params import check_parameters, parameter_lines
 from mission_planner.link.types import (
     MissionClient,
     ProtocolTiming,
@@ -36,6 +37,7 @@ from mission_planner.mission import (
     split_mission,
     write_mission_file,
 )
+from mission_planner.mission.params import vehicle_parameters
 from mission_planner.mission.split import TransitFn
 
 __all__ = [
@@ -273,10 +275,22 @@ def add_link_commands(subparsers: argparse._SubParsersAction) -> None:
         type=int,
         default=None,
         metavar="N",
-        help="refuse before sending when the file has more items (default: the "
-        "vehicle profile's, 655)",
+        help="refuse before sending when the file has more items (default: send, and let the "
+        "vehicle say how many it stores)",
     )
     up.add_argument("--no-verify", action="store_true", help="skip the read-back comparison")
+    params = up.add_mutually_exclusive_group()
+    params.add_argument(
+        "--set-params",
+        action="store_true",
+        help="set the vehicle parameters the mission relies on where they are wrong (e.g. "
+        "ArduPlane's RTL_AUTOLAND to 2 for a mission with DO_LAND_START), verified by read-back",
+    )
+    params.add_argument(
+        "--no-param-check",
+        action="store_true",
+        help="do not read the parameters the mission relies on (they are still listed)",
+    )
     up.add_argument(
         "--any-vehicle",
         action="store_true",
@@ -326,11 +340,9 @@ def _say(args: argparse.Namespace, text: str) -> None:
 def upload_command(args: argparse.Namespace) -> int:
     """Upload a mission file; 0 when the vehicle holds exactly the mission, 1 when it differs."""
     mission = read_mission(args.file)
-    limit = args.max_items
-    if limit is None:
-        profile = PROFILES.get(mission.vehicle)
-        limit = profile.max_items if profile is not None else PROFILES["boat"].max_items
-    check_item_limit(len(mission.items), limit)
+    if args.max_items is not None:
+        check_item_limit(len(mission.items), args.max_items, limit_name="--max-items")
+    needs = vehicle_parameters(mission)
     with _connect(args) as client:
         try:
             report = client.upload(
@@ -345,7 +357,14 @@ def upload_command(args: argparse.Namespace) -> int:
             for line in err.report.differences:
                 print(f"  {line}", file=sys.stderr)
             return 1
+        if args.no_param_check:
+            lines = [f"vehicle parameter: the mission needs {r.name} {r.wanted} ({r.why})"
+                     for r in needs]
+        else:
+            lines = parameter_lines(check_parameters(client, needs, set_params=args.set_params))
     _say(args, _summary(report, args.connection))
+    for line in lines:
+        _say(args, line)
     return 0
 
 

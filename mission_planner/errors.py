@@ -44,11 +44,15 @@ class UploadTimeout(LinkError):
 
 
 class VehicleRejected(LinkError):
-    """The vehicle answered a MISSION_ACK other than ACCEPTED (``result``: the enum name)."""
+    """The vehicle answered a MISSION_ACK other than ACCEPTED (``result``: the enum name).
 
-    def __init__(self, message: str, result: str = "") -> None:
+    ``capacity`` is the item count a NO_SPACE refusal said the vehicle stores (None: unsaid).
+    """
+
+    def __init__(self, message: str, result: str = "", capacity: int | None = None) -> None:
         super().__init__(message)
         self.result = result
+        self.capacity = capacity
 
 
 class TooManyItems(MissionPlannerError):

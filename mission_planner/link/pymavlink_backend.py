@@ -396,8 +396,10 @@ class PymavlinkClient:
                 said = f": {'; '.join(texts)}" if texts else ""
                 raise VehicleRejected(
                     f"the vehicle refused the mission with {mission_result_name(result)}{said} "
-                    f"({self._acked_text(highest, n)}; {n} items offered)",
+                    f"({self._acked_text(highest, n)}; {n} items offered)"
+                    + _no_space_remedy(result, texts),
                     mission_result_name(result),
+                    _stated_capacity(texts),
                 )
         transfer_s = time.monotonic() - t0
         texts = tuple(self._texts_since(t0))
@@ -667,6 +669,50 @@ class PymavlinkClient:
             f"({confirmation} tries, {timing.retry_s:g} s apart)"
         )
 
+    def read_param(self, name: str) -> float | None:
+        """The vehicle's value of parameter ``name`` (PARAM_REQUEST_READ), None if unanswered.
+
+        ArduPilot does not answer a name it does not have, so silence after the retries is
+        "no such parameter (or no parameters on this link)".
+        """
+        return self._param_exchange(
+            name,
+            mavlink2.MAVLink_param_request_read_message(
+                self.vehicle.system_id, self.vehicle.component_id, name.encode(), -1
+            ),
+        )
+
+    def set_param(self, name: str, value: float) -> float | None:
+        """Set ``name`` (PARAM_SET); the value the vehicle echoes back, None if unanswered."""
+        return self._param_exchange(
+            name,
+            mavlink2.MAVLink_param_set_message(
+                self.vehicle.system_id,
+                self.vehicle.component_id,
+                name.encode(),
+                float(value),
+                mavlink2.MAV_PARAM_TYPE_REAL32,
+            ),
+        )
+
+    def _param_exchange(self, name: str, request: Any) -> float | None:
+        def answered(msg: Any) -> bool:
+            return msg.get_type() == "PARAM_VALUE" and _param_name(msg.param_id) == name
+
+        self._drain()
+        now = time.monotonic()
+        try:
+            msg = self._request(
+                request,
+                answered,
+                what=f"the request for parameter {name}",
+                deadline=now + self.timing.retry_s * self.timing.retries,
+                t0=now,
+            )
+        except UploadTimeout:
+            return None
+        return float(msg.param_value)
+
     def poll_telemetry(self, timeout_s: float) -> Telemetry | None:
         """The next telemetry event from the vehicle, or None after ``timeout_s`` of none."""
         if self._telemetry:
@@ -680,6 +726,38 @@ class PymavlinkClient:
                     return event
             if time.monotonic() >= end:
                 return None
+
+
+# MissionItemProtocol::handle_mission_count: NO_SPACE comes with "Only %u items are supported".
+_CAPACITY_TEXT = re.compile(r"Only (\d+) items are supported")
+
+
+def _stated_capacity(texts: Sequence[str]) -> int | None:
+    """How many items the vehicle said it stores (its NO_SPACE STATUSTEXT), if it said."""
+    for text in reversed(texts):
+        found = _CAPACITY_TEXT.search(text)
+        if found:
+            return int(found.group(1))
+    return None
+
+
+def _no_space_remedy(result: int, texts: Sequence[str]) -> str:
+    if result != MavMissionResult.MAV_MISSION_NO_SPACE:
+        return ""
+    room = _stated_capacity(texts)
+    if room is None:
+        return ". Re-plan with fewer items (--max-items N, --split)"
+    if room == 0:
+        return ". The vehicle is still starting up (0 items while it initialises); try again"
+    return (
+        f". This vehicle stores {room} items, home included; re-plan with --max-items {room} "
+        "(with --split for sorties)"
+    )
+
+
+def _param_name(raw: Any) -> str:
+    text = raw.decode(errors="replace") if isinstance(raw, bytes) else str(raw)
+    return text.rstrip("\x00")
 
 
 def _telemetry_from(msg: Any) -> Telemetry | None:

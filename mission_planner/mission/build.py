@@ -156,17 +156,27 @@ def _leg_fits(a: np.ndarray, c: np.ndarray, between: np.ndarray, tolerance_m: fl
     return bool(np.all(cross <= tolerance_m) and np.all(along >= 0) and np.all(along <= length))
 
 
-def check_item_limit(count: int, max_items: int, *, arc_tolerance_m: float | None = None) -> None:
-    """Raise TooManyItems naming the count, the limit and the options that reduce the count."""
+def check_item_limit(
+    count: int,
+    max_items: int,
+    *,
+    arc_tolerance_m: float | None = None,
+    limit_name: str = "the vehicle profile's limit",
+) -> None:
+    """Raise TooManyItems naming the count, the limit and how to re-plan within it.
+
+    ``limit_name`` says whose limit it is: no vehicle was asked when planning, so by default
+    it is the profile's (655: ArduPilot on 16 KB-storage boards, whose SITL emulates the same).
+    """
     if count <= max_items:
         return
     now = f" (now {arc_tolerance_m:g} m)" if arc_tolerance_m is not None else ""
     err = TooManyItems(
-        f"the mission has {count} items but the vehicle stores at most {max_items} (home "
-        f"included). Reduce them with a coarser --arc-tolerance{now}, a larger --swath-width "
-        "or --turn-radius, or without --camera-trigger or --pass-markers; fly it as several "
-        "sorties with --split (or --max-length); or raise --max-items if the autopilot has more "
-        "mission storage"
+        f"the mission has {count} items but {limit_name} is {max_items} (home included). "
+        f"Re-plan: a coarser --arc-tolerance{now}, a larger --swath-width or --turn-radius, or "
+        "no --camera-trigger or --pass-markers; fly it as several sorties with --split (or "
+        "--max-length); or, if the autopilot has more mission storage (32 KB boards: 1312), "
+        "--max-items N"
     )
     err.count = count  # type: ignore[attr-defined]
     err.limit = max_items  # type: ignore[attr-defined]

@@ -36,7 +36,7 @@ import socket
 import sys
 import threading
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -53,6 +53,7 @@ from mission_planner.mission.mavlink_enums import (
 )
 from mission_planner.mission.types import MissionItem
 from mission_planner.testing.mock_flight import FlightSim, MockFlight
+from mission_planner.testing.mock_params import MockParams
 
 __all__ = ["Faults", "FlightSim", "MockAutopilot", "MockTiming", "main"]
 
@@ -62,6 +63,7 @@ _VEHICLES = {
     "plane": (MavType.FIXED_WING, "ArduPlane"),
 }
 _LOCATION_ALT_MAX_M = 83000.0
+_INITIALISING = 16  # ArduRover and ArduPlane Mode::Number::INITIALISING
 
 
 @dataclass(frozen=True)
@@ -90,6 +92,10 @@ class MockTiming:
     rerequest_s: float = 1.0
     upload_timeout_s: float = 8.0
     heartbeat_s: float = 1.0
+    # Start-up, as ArduPilot SITL was recorded doing (../shared/sitl_records, issue 20): for
+    # this long after start the heartbeat says system_status CALIBRATING and custom mode 16
+    # (INITIALISING), and MISSION_COUNT gets NO_SPACE "Only 0 items are supported".
+    boot_s: float = 0.0
 
 
 @dataclass
@@ -154,6 +160,7 @@ class MockAutopilot:
         timing: MockTiming | None = None,
         seed: int = 0,
         flight: FlightSim | None = None,
+        params: Mapping[str, float] | None = None,
     ) -> None:
         if vehicle not in _VEHICLES:
             raise ValueError(f"vehicle must be one of {sorted(_VEHICLES)}, got {vehicle!r}")
@@ -179,7 +186,11 @@ class MockAutopilot:
         self._rebooting_until = 0.0
         self._reboot_armed = self.faults.reboot_after_items is not None
         self._last_heartbeat = -1e9
-        self._flight = MockFlight(vehicle, home, flight) if flight is not None else None
+        self._booted_at = time.monotonic() + self.timing.boot_s
+        self.params = MockParams(vehicle, params)
+        self._flight = (
+            MockFlight(vehicle, home, flight, self.params) if flight is not None else None
+        )
         self._udp: socket.socket | None = None
         self._tcp: socket.socket | None = None
         if udp_port is not None:
@@ -292,6 +303,8 @@ class MockAutopilot:
                     if self._flight is not None
                     else (mavlink2.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 0, mavlink2.MAV_STATE_STANDBY)
                 )
+                if self.booting:
+                    custom, status = _INITIALISING, mavlink2.MAV_STATE_CALIBRATING
                 hb = mavlink2.MAVLink_heartbeat_message(
                     self.mav_type, MavAutopilot.ARDUPILOTMEGA, base, custom, status, 3
                 )
@@ -441,8 +454,19 @@ class MockAutopilot:
             ),
         )
 
+    @property
+    def booting(self) -> bool:
+        """Still initialising (``MockTiming.boot_s`` after start)."""
+        return time.monotonic() < self._booted_at
+
     def _handle(self, link: _Link, msg: Any) -> None:
         kind = msg.get_type()
+        if kind in ("PARAM_REQUEST_READ", "PARAM_SET"):
+            if msg.target_system in (0, self._mav.srcSystem):
+                answer = self.params.handle(msg)
+                if answer is not None:
+                    self._reply(link, answer)
+            return
         if self._flight is not None and kind in ("COMMAND_LONG", "COMMAND_INT", "SET_MODE"):
             self._on_flight_command(link, msg)
             return
@@ -513,9 +537,11 @@ class MockAutopilot:
             self._ack(link, msg, _R.MAV_MISSION_DENIED)
             return
         count = int(msg.count)
-        if count > self.max_items:
+        room = 0 if self.booting else self.max_items
+        if count > room:
+            # MissionItemProtocol::handle_mission_count
             self._ack(link, msg, _R.MAV_MISSION_NO_SPACE)
-            self._broadcast_text(4, f"Only {self.max_items} items are supported")
+            self._broadcast_text(4, f"Only {room} items are supported")
             self._upload = None
             return
         del self._storage[max(1, count) :]

@@ -23,7 +23,9 @@ from typing import Any
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
 from mission_planner.errors import MissionPlannerError
+from mission_planner.mission.mavlink_enums import MavCmd
 from mission_planner.mission.types import Mission, MissionItem
+from mission_planner.testing.mock_params import MockParams
 from mission_planner.testing.sim_vehicle import SimParams, SimVehicle
 from mission_planner.testing.survey import LocalProjection
 
@@ -55,6 +57,10 @@ class FlightSim:
     position_hz: float = 4.0
     mission_current_hz: float = 0.5
     max_messages_per_s: float = 5000.0
+    # Simulated seconds after start before the EKF has a position: until then a boat refuses
+    # AUTO (Rover/mode.cpp, Mode::enter: requires_position() && !position_ok -> false) but
+    # arms in MANUAL, as ArduRover SITL did (issue 20).
+    position_after_s: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("speedup", "max_messages_per_s"):
@@ -70,9 +76,16 @@ class FlightSim:
 class MockFlight:
     """Vehicle state behind the mock; the mock feeds it commands and sends what it returns."""
 
-    def __init__(self, vehicle: str, home: tuple[float, float, float], config: FlightSim) -> None:
+    def __init__(
+        self,
+        vehicle: str,
+        home: tuple[float, float, float],
+        config: FlightSim,
+        parameters: MockParams | None = None,
+    ) -> None:
         self.vehicle = vehicle
         self.config = config
+        self.parameters = parameters or MockParams(vehicle)
         self.params = config.params or SimParams.for_vehicle(vehicle)
         self.home = home
         self._proj = LocalProjection(lon0=home[1], lat0=home[0])
@@ -108,6 +121,10 @@ class MockFlight:
         out: list[Any] = []
         if command == _R.MAV_CMD_COMPONENT_ARM_DISARM:
             if p[0] == 1.0:
+                refused = None if self.armed else self._prearm_failure()
+                if refused:
+                    out.append(_text(3, f"PreArm: {refused}"))
+                    return _R.MAV_RESULT_FAILED, out
                 if not self.armed:
                     self.armed = True
                     out.append(_text(6, "Arming motors"))
@@ -119,12 +136,19 @@ class MockFlight:
         if command == _R.MAV_CMD_DO_SET_MODE:
             if not int(p[0]) & _R.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED:
                 return _R.MAV_RESULT_UNSUPPORTED, out
-            return self.set_mode(int(p[1])), out
+            result = self.set_mode(int(p[1]))
+            if result != _R.MAV_RESULT_ACCEPTED:
+                out.append(_text(4, "Flight mode change failed"))
+            return result, out
         if command == _R.MAV_CMD_MISSION_START:
             if self._mission is None:
                 out.append(_text(4, "Mission start failed: no mission"))
                 return _R.MAV_RESULT_FAILED, out
-            self.mode = AUTO  # as ArduPilot: switch to AUTO; a running mission goes on
+            # As ArduPilot: switch to AUTO (refused as a mode change is); a running mission
+            # goes on.
+            if self.set_mode(AUTO) != _R.MAV_RESULT_ACCEPTED:
+                out.append(_text(4, "Flight mode change failed"))
+                return _R.MAV_RESULT_FAILED, out
             refused = self._begin()
             if refused:
                 out.append(_text(4, refused))
@@ -145,9 +169,22 @@ class MockFlight:
             return _R.MAV_RESULT_ACCEPTED, out
         return _R.MAV_RESULT_UNSUPPORTED, out
 
+    def _prearm_failure(self) -> str | None:
+        """Why ArduPilot would refuse to arm now (None: it arms)."""
+        if self.vehicle != "plane" or self._mission is None:
+            return None
+        # ArduPlane/AP_Arming_Plane.cpp, mission_checks()
+        lands = any(it.command == MavCmd.DO_LAND_START for it in self._mission.items)
+        if lands and self.parameters.get("RTL_AUTOLAND", 0.0) == 0.0:
+            return "DO_LAND_START set and RTL_AUTOLAND disabled"
+        return None
+
     def set_mode(self, custom_mode: int) -> int:
         """Change mode; entering AUTO starts or resumes the mission (MIS_RESTART 0)."""
         if custom_mode not in _MODES[self.vehicle]:
+            return _R.MAV_RESULT_FAILED
+        no_position = self.clock_s < self.config.position_after_s
+        if custom_mode == AUTO and self.vehicle == "boat" and no_position:
             return _R.MAV_RESULT_FAILED
         self.mode = custom_mode
         if custom_mode == AUTO:
