@@ -358,8 +358,9 @@ def upload_command(args: argparse.Namespace) -> int:
                 print(f"  {line}", file=sys.stderr)
             return 1
         if args.no_param_check:
-            lines = [f"vehicle parameter: the mission needs {r.name} {r.wanted} ({r.why})"
-                     for r in needs]
+            lines = [
+                f"vehicle parameter: the mission needs {r.name} {r.wanted} ({r.why})" for r in needs
+            ]
         else:
             lines = parameter_lines(check_parameters(client, needs, set_params=args.set_params))
     _say(args, _summary(report, args.connection))

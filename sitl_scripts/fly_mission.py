@@ -3,15 +3,19 @@
 
     python sitl_scripts/fly_mission.py MISSION --lake LAKE.geojson --swath-width W
         (--sitl PATH --model motorboat|plane | --connection URL)
-        [--speedup N] [--time-limit S] [--out DIR] [--overwrite] [--json] [--quiet]
+        [--speedup N] [--time-limit S] [--set-params] [--out DIR] [--overwrite] [--json]
+        [--quiet]
 
 With ``--sitl`` it starts the binary at the mission's home (facing its first leg), with the
 model's default parameters from the ArduPilot tree it was built in, and stays alive while SITL
 runs; with ``--connection`` (udpin:/udpout:/tcp:) it flies whatever answers there, e.g. the
 project's mock: ``python -m mission_planner.testing.mock_autopilot --fly --home LAT,LON,0``.
-The mission is uploaded and verified with the project's uploader, the vehicle is armed, put in
-AUTO and started, and its GLOBAL_POSITION_INT track is recorded until the last item is reached
-(or the time limit); the report is the one ``mission-planner simulate`` prints.
+Once the vehicle has finished initialising, the mission is uploaded and verified with the
+project's uploader, the parameters it relies on are read (a plane with DO_LAND_START needs
+RTL_AUTOLAND 1 or 2; ``--set-params`` sets it), the vehicle is put in AUTO (retried until
+ArduRover has a position), armed and started, and its GLOBAL_POSITION_INT track is recorded
+until the last item is reached (or the time limit); the report is the one ``mission-planner
+simulate`` prints. SITL talks to us on loopback only and its scratch folder is removed.
 
 Exit codes: 0 the mission ran to its end; 1 it did not (time limit, disarmed early);
 2 bad input or a link error; 3 no SITL binary (the message says how to build one).
@@ -77,6 +81,12 @@ def build_parser() -> argparse.ArgumentParser:
         default=30.0,
         metavar="S",
         help="wait this long for the vehicle's first heartbeat (default 30)",
+    )
+    p.add_argument(
+        "--set-params",
+        action="store_true",
+        help="set the vehicle parameters the mission relies on where they are wrong (ArduPlane's "
+        "RTL_AUTOLAND to 2 for a mission with DO_LAND_START), verified by read-back",
     )
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     return p
@@ -145,6 +155,7 @@ def _run(args: argparse.Namespace) -> int:
                 position_hz=position_rate_hz(speed),
                 heartbeat_timeout_s=args.heartbeat_timeout,
                 progress=say,
+                set_params=args.set_params,
             )
         except LinkError as exc:
             if sitl is not None and not sitl.alive:

@@ -1,9 +1,16 @@
 """Fly a mission on a vehicle over MAVLink and record what it did.
 
-The sequence is what a GCS does with ArduPilot: ask for the position stream
-(MAV_CMD_SET_MESSAGE_INTERVAL), arm (MAV_CMD_COMPONENT_ARM_DISARM, retried while the vehicle
-is not ready: SITL's EKF needs a few seconds), switch to AUTO (MAV_CMD_DO_SET_MODE, custom
-mode 10 on Rover and Plane) and send MAV_CMD_MISSION_START. Then GLOBAL_POSITION_INT samples
+The sequence is what a GCS does with ArduPilot, with its start-up races handled as ArduPilot
+SITL showed them (issue 20): wait for a heartbeat that no longer says "initialising"
+(system_status BOOT or CALIBRATING, custom mode 16), upload (a NO_SPACE "Only 0 items are
+supported" while it still initialises is retried, within a bound), read the parameters the
+mission relies on (``mission.params``: a plane with DO_LAND_START and RTL_AUTOLAND 0 would
+refuse to arm forever, so that is an error at once), ask for the position stream
+(MAV_CMD_SET_MESSAGE_INTERVAL), switch to AUTO (MAV_CMD_DO_SET_MODE, custom mode 10 on Rover
+and Plane) *before* arming, retried while refused: ArduRover arms in MANUAL without a position
+but refuses AUTO until its EKF has one (``Rover/mode.cpp``, ``Mode::enter``); then arm
+(MAV_CMD_COMPONENT_ARM_DISARM, retried while the prearm checks fail) and send
+MAV_CMD_MISSION_START. Then GLOBAL_POSITION_INT samples
 are recorded, each tagged with the NAV item being flown to (MISSION_CURRENT, and the item after
 each MISSION_ITEM_REACHED), until the mission ends: the last NAV item reached, MISSION_CURRENT
 saying COMPLETE, a plane disarming after its landing, or the vehicle arriving at a final
@@ -20,9 +27,10 @@ from typing import Protocol
 
 import numpy as np
 
-from mission_planner.errors import InvalidOption, LinkError
+from mission_planner.errors import InvalidOption, LinkError, VehicleRejected
 from mission_planner.flown.legs import is_nav
 from mission_planner.flown.track import FlownTrack, ToXY
+from mission_planner.link.params import check_parameters, parameter_lines
 from mission_planner.link.telemetry import (
     ItemReached,
     MissionCurrent,
@@ -34,6 +42,7 @@ from mission_planner.link.telemetry import (
 from mission_planner.link.types import UploadReport, VehicleInfo
 from mission_planner.mission.build import mission_length_m
 from mission_planner.mission.mavlink_enums import MavCmd
+from mission_planner.mission.params import vehicle_parameters
 from mission_planner.mission.types import Mission, MissionItem
 
 __all__ = [
@@ -84,7 +93,11 @@ class FlightClient(Protocol):
 
 @dataclass(frozen=True)
 class FlightTiming:
-    """Wall-clock patience of the flight sequence (seconds)."""
+    """Wall-clock patience of the flight sequence (seconds).
+
+    ``arm_timeout_s`` bounds each wait of the start: for the vehicle to finish initialising,
+    to take the mission, to accept AUTO and to arm; ``arm_retry_s`` is the pause between tries.
+    """
 
     arm_timeout_s: float = 180.0
     arm_retry_s: float = 2.0
@@ -130,13 +143,6 @@ def position_rate_hz(speed_m_s: float, spacing_m: float = 2.0) -> float:
     return min(10.0, max(1.0, speed_m_s / spacing_m))
 
 
-def _check(client: FlightClient, command: int, params: Sequence[float], what: str) -> None:
-    result = client.command(command, params)
-    if result != MAV_RESULT_ACCEPTED:
-        name = _RESULTS.get(result, str(result))
-        raise LinkError(f"the vehicle refused {what} ({name})")
-
-
 def fly(
     client: FlightClient,
     mission: Mission,
@@ -162,8 +168,26 @@ def fly(
     # Old firmware may refuse; MISSION_CURRENT keeps the vehicle's own rate (it also follows
     # from MISSION_ITEM_REACHED), so a fast SITL is not asked for more than it needs.
     client.command(MAV_CMD_SET_MESSAGE_INTERVAL, (_MSG_GLOBAL_POSITION_INT, 1e6 / position_hz))
-    _arm(client, timing, texts, say)
-    _check(client, MAV_CMD_DO_SET_MODE, (MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, AUTO_MODE), "AUTO")
+    _until_accepted(
+        client,
+        MAV_CMD_DO_SET_MODE,
+        (MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, AUTO_MODE),
+        "AUTO (ArduRover refuses it until its EKF has a position)",
+        timing,
+        texts,
+        say,
+    )
+    say("in AUTO")
+    _until_accepted(
+        client,
+        MAV_CMD_COMPONENT_ARM_DISARM,
+        (1,),
+        "arming (the prearm checks)",
+        timing,
+        texts,
+        say,
+    )
+    say("armed")
     started = client.command(MAV_CMD_MISSION_START, (0, 0))
     say(
         "mission started"
@@ -173,13 +197,26 @@ def fly(
     return _record(client, mission, time_limit_s, timing, texts, say)
 
 
-def _arm(client: FlightClient, timing: FlightTiming, texts: list[str], say: Progress) -> None:
+def _until_accepted(
+    client: FlightClient,
+    command: int,
+    params: Sequence[float],
+    what: str,
+    timing: FlightTiming,
+    texts: list[str],
+    say: Progress,
+) -> None:
+    """Send ``command`` until the vehicle accepts it, within ``timing.arm_timeout_s``."""
     deadline = time.monotonic() + timing.arm_timeout_s
+    since = len(texts)
+    tries = 0
     while True:
-        result = client.command(MAV_CMD_COMPONENT_ARM_DISARM, (1,))
+        result = client.command(command, params)
+        tries += 1
         if result == MAV_RESULT_ACCEPTED:
-            say("armed")
             return
+        if tries == 1:
+            say(f"waiting for the vehicle to accept {what}")
         while True:  # keep the vehicle's reasons ("PreArm: ...") for the error
             event = client.poll_telemetry(0.0)
             if event is None:
@@ -187,11 +224,11 @@ def _arm(client: FlightClient, timing: FlightTiming, texts: list[str], say: Prog
             if isinstance(event, StatusText):
                 texts.append(event.text)
         if time.monotonic() > deadline:
-            said = [t for t in texts if "arm" in t.lower()][-3:]
+            said = list(dict.fromkeys(texts[since:]))[-3:]
             why = f": {'; '.join(said)}" if said else ""
             raise LinkError(
-                f"the vehicle did not arm within {timing.arm_timeout_s:g} s "
-                f"(last answer {_RESULTS.get(result, result)}){why}"
+                f"the vehicle did not accept {what} within {timing.arm_timeout_s:g} s "
+                f"({tries} tries, last answer {_RESULTS.get(result, result)}){why}"
             )
         end = time.monotonic() + timing.arm_retry_s
         while time.monotonic() < end:
@@ -311,17 +348,27 @@ def upload_and_fly(
     heartbeat_timeout_s: float = 10.0,
     timing: FlightTiming | None = None,
     progress: Progress | None = None,
+    set_params: bool = False,
 ) -> tuple[UploadReport, FlightLog]:
-    """Connect (pymavlink), upload and verify ``mission``, fly it and return both reports."""
+    """Connect (pymavlink), wait out start-up, upload and verify ``mission``, check the
+    parameters it relies on (setting them with ``set_params``), fly it; return both reports.
+
+    Raises LinkError when a parameter would stop the flight (e.g. RTL_AUTOLAND 0 with
+    DO_LAND_START: ArduPlane never arms), naming the parameter and how to set it.
+    """
     from mission_planner.link import ProtocolTiming, connect
 
     say = progress or (lambda _text: None)
+    timing = timing or FlightTiming()
     with connect(connection, timing=ProtocolTiming(heartbeat_timeout_s=heartbeat_timeout_s)) as c:
         say(f"connected to {connection}")
-        report = c.upload(mission)
+        flight_client: FlightClient = c  # type: ignore[assignment]  # pymavlink has telemetry
+        _wait_until_initialised(flight_client, timing, say)
+        report = _upload_once_ready(flight_client, mission, timing, say)
         say(f"uploaded {report.items} items, verified")
+        _require_parameters(c, mission, set_params, say)
         log = fly(
-            c,  # type: ignore[arg-type]  # the pymavlink client has command/poll_telemetry
+            flight_client,
             mission,
             time_limit_s=time_limit_s,
             position_hz=position_hz,
@@ -329,3 +376,58 @@ def upload_and_fly(
             progress=say,
         )
     return report, log
+
+
+_STATES_INITIALISING = frozenset({0, 1, 2})  # MAV_STATE UNINIT, BOOT, CALIBRATING
+_MODE_INITIALISING = 16  # ArduRover and ArduPlane Mode::Number::INITIALISING
+
+
+def _wait_until_initialised(client: FlightClient, timing: FlightTiming, say: Progress) -> None:
+    """Wait for a heartbeat that no longer says the vehicle is initialising."""
+    deadline = time.monotonic() + timing.arm_timeout_s
+    told = False
+    while time.monotonic() < deadline:
+        event = client.poll_telemetry(0.5)
+        if not isinstance(event, VehicleState):
+            continue
+        if (
+            event.system_status not in _STATES_INITIALISING
+            and event.custom_mode != _MODE_INITIALISING
+        ):
+            return
+        if not told:
+            say("waiting for the vehicle to finish initialising")
+            told = True
+    raise LinkError(
+        f"the vehicle was still initialising after {timing.arm_timeout_s:g} s (its heartbeat "
+        "says system_status BOOT/CALIBRATING or mode INITIALISING)"
+    )
+
+
+def _upload_once_ready(
+    client: FlightClient, mission: Mission, timing: FlightTiming, say: Progress
+) -> UploadReport:
+    """Upload; a NO_SPACE that says 0 items (ArduPilot still starting) is retried."""
+    deadline = time.monotonic() + timing.arm_timeout_s
+    while True:
+        try:
+            return client.upload(mission)
+        except VehicleRejected as err:
+            if err.capacity != 0 or time.monotonic() > deadline:
+                raise
+            say("the vehicle stores 0 items while it starts up; uploading again shortly")
+            time.sleep(timing.arm_retry_s)
+
+
+def _require_parameters(client: object, mission: Mission, set_params: bool, say: Progress) -> None:
+    """Read the parameters the mission relies on; a wrong one that blocks the flight raises."""
+    checks = check_parameters(client, vehicle_parameters(mission), set_params=set_params)
+    for line in parameter_lines(checks):
+        say(line)
+    blocking = [c for c in checks if c.value is not None and not c.ok and c.requirement.blocks]
+    if blocking:
+        raise LinkError(
+            "the vehicle would not fly this mission: "
+            + "; ".join(c.text.removeprefix("WARNING: ") for c in blocking)
+            + " (or pass --set-params)"
+        )

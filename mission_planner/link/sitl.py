@@ -1,11 +1,15 @@
 """ArduPilot SITL as a child process: where it comes from, its command line, its lifetime.
 
-The binary is started the way ArduPilot's ``sim_vehicle.py`` starts it (``-S`` synthetic
-clock, ``--model``, ``--home LAT,LON,ALT,HEADING``, ``--speedup``, ``--defaults`` with the
-model's parameter files from ``Tools/autotest/default_params``, ``-w`` to wipe old parameters),
-plus ``--serial0 udpclient:127.0.0.1:PORT`` so it sends its MAVLink to us. SITL 4.x exits when
-the process that started it exits, so the starter must stay alive while it flies; the process
-runs in a scratch folder (its eeprom.bin and logs land there) and is stopped on exit.
+The binary is started the way ArduPilot's ``sim_vehicle.py`` starts it (``--model``,
+``--home LAT,LON,ALT,HEADING``, ``--speedup``, ``-w`` to wipe old parameters, ``--defaults``
+with the model's parameter files where ``Tools/autotest/pysim/vehicleinfo.py`` names them:
+``default_params/rover.parm`` and ``default_params/motorboat.parm`` for the motorboat,
+``models/plane.parm`` for the plane), plus ``--serial0 udpclient:127.0.0.1:PORT`` so it sends
+its MAVLink to us on loopback, and ``--serial1 none --serial2 none`` so it opens none of its
+default TCP ports (5762, 5763 on every interface). No ``-S``: SITL 4.5+ ignores it ("Ignoring
+stale command-line parameter"). SITL exits when the process that started it exits, so the
+starter must stay alive while it flies; the process runs in a scratch folder (its eeprom.bin
+and logs land there), is stopped on exit, and the folder is removed.
 """
 
 from __future__ import annotations
@@ -13,6 +17,7 @@ from __future__ import annotations
 import contextlib
 import math
 import os
+import shutil
 import socket
 import subprocess
 import tempfile
@@ -41,7 +46,8 @@ EXIT_NO_SITL = 3
 
 @dataclass(frozen=True)
 class SitlModel:
-    """A SITL frame: the vehicle profile it flies, its binary name and default parameter files."""
+    """A SITL frame: the vehicle profile it flies, its binary name and default parameter files
+    (relative to ``Tools/autotest``, as ``vehicleinfo.py``'s ``default_params_filename``)."""
 
     vehicle: str
     binary: str
@@ -49,8 +55,10 @@ class SitlModel:
 
 
 SITL_MODELS: dict[str, SitlModel] = {
-    "motorboat": SitlModel("boat", "ardurover", ("rover.parm", "motorboat.parm")),
-    "plane": SitlModel("plane", "arduplane", ("plane.parm",)),
+    "motorboat": SitlModel(
+        "boat", "ardurover", ("default_params/rover.parm", "default_params/motorboat.parm")
+    ),
+    "plane": SitlModel("plane", "arduplane", ("models/plane.parm",)),
 }
 
 HOW_TO_GET_SITL = """\
@@ -72,11 +80,11 @@ then: python sitl_scripts/fly_mission.py MISSION --lake LAKE --swath-width W \\
 def default_params_for(binary: Path, model: str) -> list[Path]:
     """The model's default parameter files in the ArduPilot tree the binary was built in.
 
-    A binary at ``<tree>/build/sitl/bin/<name>`` finds ``<tree>/Tools/autotest/default_params``.
+    A binary at ``<tree>/build/sitl/bin/<name>`` finds them under ``<tree>/Tools/autotest``.
     """
     spec = SITL_MODELS[model]
     for tree in binary.resolve().parents:
-        folder = tree / "Tools" / "autotest" / "default_params"
+        folder = tree / "Tools" / "autotest"
         if folder.is_dir():
             files = [folder / name for name in spec.defaults]
             missing = [str(f) for f in files if not f.is_file()]
@@ -84,8 +92,8 @@ def default_params_for(binary: Path, model: str) -> list[Path]:
                 raise InvalidOption(f"SITL default parameters missing: {', '.join(missing)}")
             return files
     raise InvalidOption(
-        f"cannot find Tools/autotest/default_params above {binary}; pass the model's "
-        f"parameter files with --defaults ({', '.join(spec.defaults)} from ArduPilot's tree)"
+        f"cannot find Tools/autotest above {binary}; pass the model's parameter files with "
+        f"--defaults ({', '.join(spec.defaults)} under ArduPilot's Tools/autotest)"
     )
 
 
@@ -119,7 +127,6 @@ def sitl_command(
     lat, lon, alt, heading = home
     return [
         str(binary),
-        "-S",
         "-w",
         "--model",
         model,
@@ -131,6 +138,10 @@ def sitl_command(
         ",".join(str(p) for p in defaults),
         "--serial0",
         serial0,
+        "--serial1",
+        "none",
+        "--serial2",
+        "none",
     ]
 
 
@@ -148,6 +159,7 @@ class SitlProcess:
         self.command = list(command)
         self.workdir = Path(tempfile.mkdtemp(prefix="mission-planner-sitl-"))
         self.log_path = self.workdir / "sitl.log"
+        self._final_tail: str | None = None
         self._log = open(self.log_path, "wb")  # noqa: SIM115 - closed in stop()
         try:
             self._proc = subprocess.Popen(
@@ -160,6 +172,7 @@ class SitlProcess:
             )
         except OSError as err:
             self._log.close()
+            shutil.rmtree(self.workdir, ignore_errors=True)
             raise InvalidOption(f"cannot start SITL {command[0]}: {err.strerror}") from None
 
     @property
@@ -171,7 +184,9 @@ class SitlProcess:
         return self._proc.poll()
 
     def log_tail(self, lines: int = 15) -> str:
-        """The last lines SITL printed (for error messages)."""
+        """The last lines SITL printed (for error messages; kept after ``stop``)."""
+        if self._final_tail is not None:
+            return "\n".join(self._final_tail.splitlines()[-lines:])
         with contextlib.suppress(OSError):
             self._log.flush()
             text = self.log_path.read_text(errors="replace")
@@ -179,7 +194,7 @@ class SitlProcess:
         return ""
 
     def stop(self) -> None:
-        """Terminate SITL (then kill it if it lingers); idempotent."""
+        """Terminate SITL (then kill it if it lingers) and remove its folder; idempotent."""
         if self._proc.poll() is None:
             self._proc.terminate()
             try:
@@ -187,8 +202,11 @@ class SitlProcess:
             except subprocess.TimeoutExpired:
                 self._proc.kill()
                 self._proc.wait(timeout=5.0)
+        if self._final_tail is None:
+            self._final_tail = self.log_tail(200)
         if not self._log.closed:
             self._log.close()
+        shutil.rmtree(self.workdir, ignore_errors=True)
 
     def __enter__(self) -> SitlProcess:
         return self

@@ -28,6 +28,7 @@ class ParamRequirement:
     allowed: tuple[float, ...] = ()  # these values exactly, or
     at_most: float | None = None  # no more than this
     set_to: float | None = None  # what --set-params writes (None: never set automatically)
+    blocks: bool = False  # with a wrong value the vehicle will not fly the mission at all
 
     def accepts(self, value: float) -> bool:
         if not math.isfinite(value):
@@ -62,6 +63,7 @@ def _plane_rules(mission: Mission) -> list[ParamRequirement]:
                 "to arm (PreArm: DO_LAND_START set and RTL_AUTOLAND disabled)",
                 allowed=(1.0, 2.0),
                 set_to=2.0,
+                blocks=True,
             )
         )
     return rules

@@ -5,12 +5,14 @@ from __future__ import annotations
 import socket
 import time
 
+import pytest
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
+from mission_planner.errors import LinkError
 from mission_planner.flown import flown_report, mission_geometry
 from mission_planner.geo import load_area
 from mission_planner.link import connect
-from mission_planner.link.fly import fly
+from mission_planner.link.fly import FlightTiming, fly
 from mission_planner.mission import MavCmd
 from mission_planner.testing.mock_autopilot import FlightSim, MockAutopilot
 from mission_planner.testing.sim_vehicle import SimParams, simulate
@@ -82,7 +84,13 @@ def test_a_boat_on_tcp_stays_in_the_water_and_a_plane_lands_and_disarms(tmp_path
     params = SimParams.for_vehicle("plane", turn_radius_m=8.0)
     flight = FlightSim(params=params, speedup=2000, position_hz=4.0)
     with (
-        MockAutopilot("plane", home=_home(plane), timing=FAST_MOCK, flight=flight) as mock,
+        MockAutopilot(
+            "plane",
+            home=_home(plane),
+            timing=FAST_MOCK,
+            flight=flight,
+            params={"RTL_AUTOLAND": 2},  # DO_LAND_START needs it, or ArduPlane never arms
+        ) as mock,
         connect(mock.udp_connection, timing=FAST_GCS) as client,
     ):
         assert client.upload(plane).ok
@@ -161,3 +169,19 @@ def test_a_mock_without_a_flight_stays_silent_to_commands_as_before():
     assert "GLOBAL_POSITION_INT" not in kinds and "HEARTBEAT" in kinds
     beats = [m for m in msgs if m.get_type() == "HEARTBEAT"]
     assert beats[-1].custom_mode == 0 and beats[-1].system_status == mavlink2.MAV_STATE_STANDBY
+
+
+def test_a_plane_with_do_land_start_does_not_arm_on_stock_rtl_autoland_and_says_why():
+    plane = lawnmower_mission("plane", turn_radius_m=8.0, speed_m_s=12.0)
+    flight = FlightSim(params=SimParams.for_vehicle("plane", turn_radius_m=8.0), speedup=2000)
+    with (
+        MockAutopilot("plane", home=_home(plane), timing=FAST_MOCK, flight=flight) as mock,
+        connect(mock.udp_connection, timing=FAST_GCS) as client,
+    ):
+        assert client.upload(plane).ok
+        assert client.read_param("RTL_AUTOLAND") == 0.0  # ArduPlane's default
+        with pytest.raises(LinkError, match="RTL_AUTOLAND"):
+            fly(client, plane, time_limit_s=5000, position_hz=4.0, timing=FlightTiming(1.0, 0.2))
+        assert client.set_param("RTL_AUTOLAND", 2.0) == 2.0
+        log = fly(client, plane, time_limit_s=5000, position_hz=4.0)
+    assert log.completed

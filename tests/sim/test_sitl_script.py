@@ -7,6 +7,7 @@ import os
 import stat
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -81,13 +82,17 @@ def test_against_the_flying_mock_it_uploads_flies_records_and_reports(tmp_path):
     assert sorted(p.name for p in out.iterdir()) == ["flown.png", "track.geojson"]
 
 
-def _fake_ardupilot_tree(root: Path) -> Path:
-    """build/sitl/bin/ardurover (the stand-in) and Tools/autotest/default_params/*.parm."""
-    params = root / "Tools" / "autotest" / "default_params"
-    params.mkdir(parents=True)
-    for name in ("rover.parm", "motorboat.parm"):
-        (params / name).write_text("WP_RADIUS 2\n")
-    binary = root / "build" / "sitl" / "bin" / "ardurover"
+def _fake_ardupilot_tree(root: Path, name: str = "ardurover") -> Path:
+    """build/sitl/bin/NAME (the stand-in) and the parameter files where ArduPilot keeps them:
+    Tools/autotest/default_params/{rover,motorboat}.parm and Tools/autotest/models/plane.parm
+    (which, like ArduPlane's, leaves RTL_AUTOLAND at its default 0)."""
+    autotest = root / "Tools" / "autotest"
+    (autotest / "default_params").mkdir(parents=True)
+    (autotest / "models").mkdir(parents=True)
+    for name_ in ("rover.parm", "motorboat.parm"):
+        (autotest / "default_params" / name_).write_text("WP_RADIUS 2\n")
+    (autotest / "models" / "plane.parm").write_text("WP_RADIUS 90\nRTL_AUTOLAND 0\n")
+    binary = root / "build" / "sitl" / "bin" / name
     binary.parent.mkdir(parents=True)
     fake = Path(__file__).with_name("fake_sitl.py")
     binary.write_text(f'#!/bin/sh\nexec "{sys.executable}" "{fake}" "$@"\n')
@@ -119,8 +124,31 @@ def test_with_a_sitl_binary_it_starts_it_at_home_with_its_defaults_and_stops_it(
     started = next(line for line in done.stderr.splitlines() if line.startswith("starting "))
     assert "--defaults" in started and "motorboat.parm" in started
     assert "--serial0 udpclient:127.0.0.1:" in started
+    assert "--serial1 none --serial2 none" in started and " -S " not in started
+    # The start-up races SITL has, which the stand-in plays: it initialises (0 items), then
+    # refuses AUTO until it has a position; the script waits each out.
+    assert "waiting for the vehicle to finish initialising" in done.stderr
+    assert "waiting for the vehicle to accept AUTO" in done.stderr
     pids = subprocess.run(["pgrep", "-f", str(binary.parent)], capture_output=True, text=True)
     assert pids.stdout.strip() == ""  # SITL was stopped with the script
+    assert not list(Path(tempfile.gettempdir()).glob(f"mission-planner-sitl-*/{path.name}"))
+
+
+def test_a_plane_with_rtl_autoland_0_is_refused_at_once_and_flies_with_set_params(tmp_path):
+    binary = _fake_ardupilot_tree(tmp_path / "ardupilot", "arduplane")
+    mission = lawnmower_mission("plane", turn_radius_m=8.0, speed_m_s=12.0)
+    path = write_mission_file(mission, tmp_path / "m.plan")
+    lake = rectangle_lake(tmp_path / "lake.geojson", margin_m=400.0)
+    common = [str(path), "--lake", str(lake), "--swath-width", "16", "--sitl", str(binary)]
+    common += ["--model", "plane", "--speedup", "2000"]
+    refused = _run(*common)
+    assert refused.returncode == 2
+    assert "RTL_AUTOLAND = 0 on the vehicle, the mission needs 1 or 2" in refused.stderr
+    assert "--set-params" in refused.stderr
+    flown = _run(*common, "--set-params")
+    assert flown.returncode == 0, flown.stderr
+    assert "set RTL_AUTOLAND from 0 to 2 (verified by read-back)" in flown.stderr
+    assert "flight             completed" in flown.stdout
 
 
 def test_the_sitl_command_line_is_what_sim_vehicle_py_passes():
@@ -135,7 +163,8 @@ def test_the_sitl_command_line_is_what_sim_vehicle_py_passes():
         defaults=[Path("/p/rover.parm"), Path("/p/motorboat.parm")],
         serial0="udpclient:127.0.0.1:14551",
     )
-    assert cmd[:3] == ["/x/ardurover", "-S", "-w"]
+    assert cmd[:2] == ["/x/ardurover", "-w"] and "-S" not in cmd
+    assert cmd[-4:] == ["--serial1", "none", "--serial2", "none"]
     assert cmd[cmd.index("--home") + 1] == "45.0000000,10.0000000,0.0,0"
     assert cmd[cmd.index("--defaults") + 1] == "/p/rover.parm,/p/motorboat.parm"
     assert cmd[cmd.index("--serial0") + 1] == "udpclient:127.0.0.1:14551"
