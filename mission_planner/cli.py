@@ -22,6 +22,7 @@ from mission_planner.coverage.types import FINISHES
 from mission_planner.errors import InfeasiblePlan, InvalidOption, MissionPlannerError
 from mission_planner.mission import MISSION_SUFFIXES, get_profile, mission_file_text
 from mission_planner.mission.check import LEG_TOLERANCE_M, fleet_share_coverage, track_inside
+from mission_planner.mission.params import vehicle_parameters
 
 __all__ = ["build_parser", "main"]
 
@@ -194,6 +195,10 @@ def _run_plan(args: argparse.Namespace) -> int:
     missions = _missions(result, args)
     _refuse_missions_leaving_water(result, missions, args)
     result = _with_mission_coverage(result, missions, args)  # refuses before any write
+    needs = vehicle_parameters([m for _, _, m in missions])
+    result = dataclasses.replace(
+        result, summary=result.summary | {"vehicle_parameters": [r.to_dict() for r in needs]}
+    )
     outputs.add("path.geojson", json.dumps(path_feature_collection(result.paths, result.area)))
     outputs.add("plan.json", plan_to_json(result))
     outputs.add("plan.png", plot_plan(result))
@@ -340,6 +345,8 @@ def format_summary(s: dict) -> str:
         rows.append(("inside fence", f"{100 * s['inside_fence_fraction']:.3f} % of the path"))
     if s["vehicles"] == 1 and s.get("mission_share_coverage") is not None:
         rows.append(("mission coverage", _share_text(s["mission_share_coverage"]).strip(", ")))
+    for need in s.get("vehicle_parameters", []):
+        rows.append(("vehicle needs", f"{need['name']} {need['wanted']}: {need['why']}"))
     width = max(len(k) for k, _ in rows)
     return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)
 

@@ -95,19 +95,52 @@ def test_udpin_listening_gcs_and_legacy_or_int_requests():
             _same_positions(mission.items, mock.mission())
 
 
-def test_too_many_items_is_refused_before_anything_is_sent(tmp_path, capsys):
+def test_max_items_refuses_before_anything_is_sent(tmp_path, capsys):
     big = boat_mission(66, camera_trigger_m=10.0, arc_tolerance_m=0.1, max_items=5000)
     assert len(big.items) > 655
     path = write_mission_file(big, tmp_path / "big.waypoints")
     with MockAutopilot("boat", timing=FAST_MOCK) as mock:
-        rc = cli_link.main(["upload", str(path), "--connection", mock.udp_connection, *FAST_CLI])
+        rc = cli_link.main(
+            ["upload", str(path), "--connection", mock.udp_connection, "--max-items", "655"]
+            + FAST_CLI
+        )
         assert mock.stats.counts_received == 0 and mock.stats.items_stored == 0
     out = capsys.readouterr()
     assert rc == 2
-    assert (
-        f"{len(big.items)} items" in out.err and "at most 655" in out.err and "--split" in out.err
-    )
+    assert f"{len(big.items)} items but --max-items is 655" in out.err and "--split" in out.err
     assert "uploaded" not in out.out and "upload:" not in out.err  # no progress, no success
+
+
+def test_without_max_items_the_vehicle_says_what_it_stores(tmp_path, capsys):
+    """A mission planned with --max-items 1312 goes to a 32 KB board without repeating the
+    option; a 16 KB board's NO_SPACE answer becomes the remedy, with its own count."""
+    big = boat_mission(66, camera_trigger_m=10.0, arc_tolerance_m=0.1, max_items=1312)
+    assert 655 < len(big.items) <= 1312
+    path = write_mission_file(big, tmp_path / "big.plan")
+    with MockAutopilot("boat", max_items=1312, timing=FAST_MOCK) as mock:
+        rc = cli_link.main(["upload", str(path), "--connection", mock.udp_connection, *FAST_CLI])
+    assert rc == 0, capsys.readouterr().err
+    with MockAutopilot("boat", timing=FAST_MOCK) as mock:
+        rc = cli_link.main(["upload", str(path), "--connection", mock.udp_connection, *FAST_CLI])
+    err = capsys.readouterr().err
+    assert rc == 2 and "Only 655 items are supported" in err
+    assert "This vehicle stores 655 items, home included; re-plan with --max-items 655" in err
+
+
+def test_a_plane_upload_says_which_parameters_the_mission_needs_and_sets_them_on_request(
+    tmp_path, capsys
+):
+    path = write_mission_file(plane_600(), tmp_path / "survey.plan")
+    with MockAutopilot("plane", timing=FAST_MOCK) as mock:
+        cmd = ["upload", str(path), "--connection", mock.udp_connection, *FAST_CLI, "-q"]
+        assert cli_link.main(cmd) == 0
+        warned = capsys.readouterr().out
+        assert mock.params.get("RTL_AUTOLAND") == 0.0  # read, never set without the flag
+        assert cli_link.main([*cmd, "--set-params"]) == 0
+        assert mock.params.get("RTL_AUTOLAND") == 2.0
+    assert "verified" in warned
+    assert "WARNING: RTL_AUTOLAND = 0 on the vehicle, the mission needs 1 or 2" in warned
+    assert "set RTL_AUTOLAND from 0 to 2 (verified by read-back)" in capsys.readouterr().out
 
 
 def test_vehicle_refuses_with_no_space_and_says_why(tmp_path, capsys):
