@@ -10,6 +10,7 @@ ROOT = Path(__file__).resolve().parents[1]
 GEODATA = ROOT / "geodata"
 SHARED = ROOT.parent / "shared"
 SHARED_GEODATA = SHARED / "geodata"
+SITL_RECORDS = SHARED / "sitl_records"
 
 SHARED_LAKES = (
     sorted(p.stem for p in SHARED_GEODATA.glob("*.geojson")) if SHARED_GEODATA.is_dir() else []
@@ -29,3 +30,11 @@ def shared_lake(name: str) -> Path:
 @pytest.fixture
 def sample_lake() -> Path:
     return GEODATA / "sample_lake.geojson"
+
+
+def sitl_record(name: str) -> Path:
+    """A file recorded on real ArduPilot SITL (../shared/sitl_records), or skip saying why."""
+    path = SITL_RECORDS / name
+    if not path.is_file():
+        pytest.skip(f"../shared/sitl_records/{name} is not present (needs the shared data folder)")
+    return path
