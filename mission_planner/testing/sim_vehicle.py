@@ -18,17 +18,27 @@ Guidance follows ArduPilot closely enough to matter for coverage:
 * a waypoint is reached inside its acceptance radius or once the vehicle has crossed the line
   through it square to the leg (``location_passed_point``): boats use WP_RADIUS, planes the
   item's own radius (param2) or ``turn_distance(WP_RADIUS, next turn)`` (``Plane::verify_nav_wp``);
-* the leg from the previous target to the next is tracked with the L1 controller
+* a plane tracks the leg from the previous target to the next with the L1 controller
   (``AP_L1_Control::update_waypoint``: L1 = damping * period * ground speed / pi, capture angle
   limited to 45 degrees, lateral acceleration 4 damping² V² / L1 sin(Nu), fly-to-A behind the
   leg, fly-to-B well past it); the first leg after a plane's takeoff is flown without
   cross-track, as ArduPlane does;
+* a boat follows a target moving along the leg, as ArduRover 4.2+ does (``AR_WPNav``, S-curve
+  legs, ``AR_PosControl``): the target advances at the commanded speed, its clock slowed when
+  the boat lags (``AR_WPNav::advance_wp_target_along_track``: scale = 0.05 + (track speed -
+  PSC_POS_P * track error) / speed, in 0..1); the boat steers for target velocity + PSC_POS_P *
+  position error (``AR_PosControl::update``), turning at lateral acceleration / speed
+  (PSC_VEL_P 1, ``get_turn_rate_from_lat_accel``), its speed changing at ATC_ACCEL_MAX; a
+  waypoint with a next one (a "fast waypoint") completes when the target reaches it, the last
+  one once the boat is also within WP_RADIUS or past it. Calibrated against ArduRover SITL's
+  track of the same mission (``../shared/sitl_records/rover_pond_flight``);
 * NAV_TAKEOFF climbs straight ahead (plane), RTL goes home, NAV_LAND flies to the landing point
   and ends the flight, NAV_LOITER_UNLIM ends it on arrival (ArduPilot would circle there).
 
 Approximate: no airframe or hull dynamics beyond the lag, no L1 integrator (it trims sensor
-bias, absent here), no S-curves (ArduRover 4.2+ plans waypoint corners with S-curves instead of
-L1; the corner cut is of the same size), altitude is a rate-limited value only.
+bias, absent here), no jerk-limited S-curve profile nor corner blending (the boat's target
+turns at the waypoint, the boat rounds it at its turn limit), altitude is a rate-limited
+value only.
 """
 
 from __future__ import annotations
@@ -50,9 +60,12 @@ __all__ = ["SimParams", "SimResult", "SimVehicle", "simulate"]
 
 ToXY = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
 
-# Per vehicle: (L1 period s, turn-rate lag s). Plane: AP_L1_Control's default period; a boat's
-# steering answers faster and Rover tunes run a shorter period.
+# Per vehicle: (L1 period s, turn-rate lag s). Plane: AP_L1_Control's default period (boats
+# steer by the position controller below, not L1); a boat's steering answers faster.
 _GUIDANCE = {"boat": (8.0, 0.5), "plane": (17.0, 1.0)}
+# ArduRover defaults: PSC_POS_P (AR_PosControl.cpp), ATC_ACCEL_MAX (AR_AttitudeControl.cpp).
+_PSC_POS_P = 0.2
+_ACCEL_MAX_M_S2 = 1.0
 _WAYPOINT_LIKE = frozenset(
     {
         MavCmd.NAV_WAYPOINT,
@@ -160,6 +173,12 @@ class _Nav:
     acceptance_m: float = 0.0
     alt_m: float = 0.0
     hold_s: float = 0.0
+    target_s_m: float = 0.0  # a boat's target: distance along the leg
+    fast: bool = False  # a positioned NAV follows: the waypoint completes when the target does
+    leg_speed: float = math.inf  # a boat's target: the fastest it runs along this leg
+    end_speed: float = 0.0  # and its speed at the waypoint
+    before: tuple[float, float] | None = None  # where the previous leg began (blending)
+    after: tuple[float, float] | None = None  # where the next leg goes (a fast waypoint)
 
 
 @dataclass(frozen=True, eq=False)
@@ -214,6 +233,11 @@ class SimVehicle:
         self.t = 0.0
         self.rate = 0.0
         self.speed_cmd = params.speed_m_s or params.cruise_speed_m_s
+        self.ground_speed_cmd = 0.0  # a boat starts at rest and speeds up at ATC_ACCEL_MAX
+        self._target_carry_m = 0.0
+        self._target_speed = 0.0
+        self._last_origin: tuple[float, float] | None = None
+        self._target_velocity = (0.0, 0.0)
         self.vx = self.vy = 0.0
         self.seq = 0
         self.done = False
@@ -306,6 +330,17 @@ class SimVehicle:
             alt = self.z
         nav = _Nav(kind, item.seq, target, origin, crosstrack, alt_m=alt)
         nav.acceptance_m = self._acceptance(item, nav)
+        following = self._first_target(item.seq + 1)
+        nav.fast = kind == "goto" and following is not None
+        nav.target_s_m, self._target_carry_m = self._target_carry_m, 0.0
+        nav.before, nav.after = self._last_origin, following if nav.fast else None
+        self._last_origin = origin
+        if p.vehicle == "boat":
+            nav.leg_speed = _leg_speed(origin, target, self.speed_cmd)
+            if nav.fast:
+                assert following is not None
+                after = _leg_speed(target, following, self.speed_cmd)
+                nav.end_speed = min(nav.leg_speed, after) * _corner_share(origin, target, following)
         if cmd == MavCmd.NAV_WAYPOINT and p.vehicle == "boat":
             nav.hold_s = max(0.0, float(int(item.param1)))
         self._nav = nav
@@ -378,19 +413,27 @@ class SimVehicle:
         wx, wy = p.current_m_s
         h = self.heading
         ch, sh = math.cos(h), math.sin(h)
-        if p.vehicle == "boat":
+        boat = p.vehicle == "boat"
+        if boat:
+            wanted, rate_wanted = self._position_control(nav, dt)
+            step = _ACCEL_MAX_M_S2 * dt
+            self.ground_speed_cmd += max(-step, min(step, wanted - self.ground_speed_cmd))
+            speed = max(self.ground_speed_cmd, 0.05)
             # Through-water speed that gives the commanded ground speed along the heading.
             along = ch * wx + sh * wy
-            disc = along * along - (wx * wx + wy * wy) + self.speed_cmd * self.speed_cmd
-            v = -along + math.sqrt(disc) if disc > 0 else self.speed_cmd + math.hypot(wx, wy)
-            v = min(max(v, 0.05), self.speed_cmd + math.hypot(wx, wy))
+            disc = along * along - (wx * wx + wy * wy) + speed * speed
+            v = -along + math.sqrt(disc) if disc > 0 else speed + math.hypot(wx, wy)
+            v = min(max(v, 0.05), speed + math.hypot(wx, wy))
         else:
             v = self.speed_cmd
         gx, gy = v * ch + wx, v * sh + wy
         gs = math.hypot(gx, gy)
         if gs < 0.1:
             gx, gy, gs = 0.1 * ch, 0.1 * sh, 0.1
-        rate_cmd = 0.0 if nav.kind == "takeoff" else self._l1_rate(nav, gx, gy, gs, v)
+        if boat:
+            rate_cmd = rate_wanted
+        else:
+            rate_cmd = 0.0 if nav.kind == "takeoff" else self._l1_rate(nav, gx, gy, gs, v)
         limit = v / p.turn_radius_m
         rate_cmd = max(-limit, min(limit, rate_cmd))
         if p.turn_lag_s > 0:
@@ -423,9 +466,93 @@ class SimVehicle:
             else:
                 self._complete(nav)
 
+    def _position_control(self, nav: _Nav, dt: float) -> tuple[float, float]:
+        """A boat's (ground speed, turn rate) wanted: move its target along the leg and steer
+        for it (see the module docstring: AR_WPNav's target, AR_PosControl's law)."""
+        ox, oy = nav.origin
+        tx, ty = nav.target
+        length = math.hypot(tx - ox, ty - oy)
+        ux, uy = ((tx - ox) / length, (ty - oy) / length) if length > 1e-6 else (0.0, 0.0)
+        speed = self.speed_cmd
+        if length > 1e-6:
+            left = max(0.0, length - nav.target_s_m)
+            self._target_speed = min(
+                nav.leg_speed,
+                math.sqrt(nav.end_speed**2 + 2.0 * _ACCEL_MAX_M_S2 * left),
+                self._target_speed + _ACCEL_MAX_M_S2 * dt,
+            )
+            track_error = nav.target_s_m - ((self.x - ox) * ux + (self.y - oy) * uy)
+            track_speed = self.vx * ux + self.vy * uy
+            scale = 0.05 + (track_speed - _PSC_POS_P * track_error) / max(self._target_speed, 0.05)
+            advance = self._target_speed * min(1.0, max(0.0, scale)) * dt
+            if nav.target_s_m + advance > length and nav.fast:
+                self._target_carry_m = nav.target_s_m + advance - length
+            nav.target_s_m = min(length, nav.target_s_m + advance)
+            target_v = advance / dt if nav.target_s_m < length or nav.fast else 0.0
+        else:
+            target_v = 0.0
+        (px, py), (dx, dy) = self._blended_target(nav, length, ux, uy)
+        vtx, vty = target_v * dx, target_v * dy
+        last_x, last_y = self._target_velocity
+        self._target_velocity = (vtx, vty)
+        ax, ay = (vtx - last_x) / dt, (vty - last_y) / dt  # the target's acceleration
+        want_x = vtx + _PSC_POS_P * (px - self.x)
+        want_y = vty + _PSC_POS_P * (py - self.y)
+        wanted = math.hypot(want_x, want_y)
+        # Lateral acceleration PSC_VEL_P * (wanted - actual velocity) + the target's own
+        # (AR_PosControl::update: des_accel = pid_vel(des_vel, vel) + accel_target), across
+        # the hull.
+        ch, sh = math.cos(self.heading), math.sin(self.heading)
+        lateral = -sh * (want_x - self.vx + ax) + ch * (want_y - self.vy + ay)
+        rate = lateral / max(math.hypot(self.vx, self.vy), 1.0)
+        return min(wanted, speed), rate
+
+    def _blended_target(
+        self, nav: _Nav, length: float, ux: float, uy: float
+    ) -> tuple[tuple[float, float], tuple[float, float]]:
+        """The target's position and direction (a vector of length <= 1) with the corners
+        blended: ArduRover's S-curve adds the end of one leg to the start of the next within
+        max(WP_RADIUS, TURN_RADIUS) of the waypoint (``SCurve::advance_target_along_track``), so
+        the target rounds the corner inside it; here, the middle of the path points half a
+        blend window behind and ahead, a window of WP_RADIUS either side."""
+        window = self.params.wp_radius_m
+        s = nav.target_s_m
+        ox, oy = nav.origin
+        tx, ty = nav.target
+
+        def along(d: float) -> tuple[float, float]:
+            if d <= 0.0:
+                if nav.before is None:
+                    return ox, oy
+                bx, by = nav.before
+                back = math.hypot(ox - bx, oy - by)
+                f = min(-d, back) / back if back > 1e-9 else 0.0
+                return ox + (bx - ox) * f, oy + (by - oy) * f
+            if d >= length:
+                if nav.after is None:
+                    return tx, ty
+                ax, ay = nav.after
+                ahead = math.hypot(ax - tx, ay - ty)
+                f = min(d - length, ahead) / ahead if ahead > 1e-9 else 0.0
+                return tx + (ax - tx) * f, ty + (ay - ty) * f
+            return ox + ux * d, oy + uy * d
+
+        if length <= 1e-6:
+            return (tx, ty), (0.0, 0.0)
+        bx, by = along(s - window)
+        ax, ay = along(s + window)
+        span = 2.0 * window
+        return ((ax + bx) / 2.0, (ay + by) / 2.0), ((ax - bx) / span, (ay - by) / span)
+
     def _arrived(self, nav: _Nav) -> bool:
         tx, ty = nav.target
         dx, dy = tx - self.x, ty - self.y
+        if self.params.vehicle == "boat" and nav.kind == "goto":
+            length = math.hypot(tx - nav.origin[0], ty - nav.origin[1])
+            if nav.target_s_m < length - 1e-9:
+                return False  # AR_WPNav: the S-curve target has not finished the leg
+            if nav.fast:
+                return True
         if dx * dx + dy * dy <= nav.acceptance_m * nav.acceptance_m:
             return True
         ox, oy = nav.origin
@@ -474,19 +601,37 @@ def _wrap(a: float) -> float:
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
+def _leg_speed(a: tuple[float, float], b: tuple[float, float], speed: float) -> float:
+    """The fastest a boat's target runs along the leg a-b: each ArduRover leg is its own speed
+    profile from and to rest at ATC_ACCEL_MAX, overlapping its neighbours' (SCurve), so a short
+    leg (an arc's chord) peaks near sqrt(accel * length)."""
+    return min(speed, math.sqrt(_ACCEL_MAX_M_S2 * math.hypot(b[0] - a[0], b[1] - a[1])))
+
+
+def _corner_share(
+    a: tuple[float, float], b: tuple[float, float], c: tuple[float, float]
+) -> float:
+    """The share of speed kept through the corner at b: two overlapping legs' velocities add
+    to cos(turn / 2) of it (SCurve::advance_target_along_track blends them)."""
+    turn = _wrap(math.atan2(c[1] - b[1], c[0] - b[0]) - math.atan2(b[1] - a[1], b[0] - a[0]))
+    return max(0.0, math.cos(0.5 * turn))
+
+
 def simulate(
     mission: Mission,
     params: SimParams,
     to_xy: ToXY,
     *,
     record_every_s: float | None = None,
+    start_xy: tuple[float, float] | None = None,
 ) -> SimResult:
-    """Fly ``mission`` with the simulated vehicle, from home, until it ends or times out.
+    """Fly ``mission`` with the simulated vehicle, from home (or ``start_xy``: a boat that
+    drifted before it was armed), until it ends or times out.
 
     The track keeps every step (or one sample per ``record_every_s``). Positions are metres in
     the frame of ``to_xy`` (lon, lat -> x, y), e.g. the lake's ``Area.from_lonlat_xy``.
     """
-    vehicle = SimVehicle(mission, params, to_xy)
+    vehicle = SimVehicle(mission, params, to_xy, start_xy=start_xy)
     dt = params.step_s()
     limit = params.time_limit_s
     if limit is None:

@@ -35,7 +35,8 @@ def test_a_straight_leg_takes_its_length_over_speed_and_stops_inside_wp_radius()
     track = result.track
     assert track.completed and track.end_reason == "mission complete"
     assert track.reached == (2,)
-    assert result.time_s == pytest.approx(298.0 / 2.0, rel=0.01)
+    # 300 m at 2 m/s, from rest and to rest at ATC_ACCEL_MAX 1 m/s² (1 s lost at each end).
+    assert result.time_s == pytest.approx(300.0 / 2.0 + 2.0, rel=0.01)
     assert math.hypot(track.x_m[-1] - 300.0, track.y_m[-1]) <= 2.0 + 0.5
     assert result.leg_errors.max_m.max() < 0.05
 
@@ -138,7 +139,10 @@ def test_a_boat_refuses_a_speed_before_its_first_waypoint_and_runs_at_wp_speed()
     # (../shared/sitl_records/README.md): AUTO starts in Loiter, which refuses DO_CHANGE_SPEED.
     mission = _line_mission([(300.0, 0.0), (300.0, 40.0)], speed=2.0)
     result = simulate(mission, SimParams.for_vehicle("boat", cruise_speed_m_s=5.0), PROJ.to_xy)
-    assert result.time_s == pytest.approx((298.0 + 40.0) / 5.0, rel=0.03)
+    track = result.track
+    first_leg = (track.seq == 2) & (track.x_m > 50.0) & (track.x_m < 250.0)
+    speed = np.hypot(np.diff(track.x_m), np.diff(track.y_m)) / np.diff(track.t_s)
+    assert np.median(speed[first_leg[1:]]) == pytest.approx(5.0, abs=0.05)
     assert any("DO_CHANGE_SPEED 2 m/s refused" in note for note in result.notes)
 
 
