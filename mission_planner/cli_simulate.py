@@ -66,8 +66,9 @@ def add_simulate_command(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "simulate",
         help="fly a mission file with a simulated ArduPilot boat or plane; coverage as flown",
-        description="Fly a mission the way ArduPilot does (WP_RADIUS, L1 tracking, bounded "
-        "turn rate, current or wind) and compare the coverage achieved with the planned one.",
+        description="Fly a mission the way ArduPilot does (WP_RADIUS; a plane's L1 tracking, "
+        "a boat's S-curve target and position controller; bounded turn rate, current or wind) "
+        "and compare the coverage achieved with the planned one.",
     )
     add_flown_options(p)
     p.add_argument(
@@ -105,7 +106,8 @@ def add_simulate_command(sub: argparse._SubParsersAction) -> None:
         type=float,
         default=None,
         metavar="S",
-        help="NAVL1_PERIOD (default: boat 8 s, plane 17 s)",
+        help="a plane's NAVL1_PERIOD (default 17 s; a boat steers by ArduRover's position "
+        "controller, not L1)",
     )
     flow = p.add_mutually_exclusive_group()
     flow.add_argument(
@@ -147,10 +149,14 @@ def run_simulate(args: argparse.Namespace) -> int:
         else f"mission speed, {params.cruise_speed_m_s:g} m/s until it takes"
     )
     medium = "wind" if inputs.vehicle == "plane" else "current"
+    steering = (
+        f"L1 period {params.l1_period_s:g} s"
+        if inputs.vehicle == "plane"
+        else "ArduRover's position controller"
+    )
     source = (
         f"simulated {inputs.vehicle} ({speed}, turn radius {params.turn_radius_m:g} m, "
-        f"WP_RADIUS {params.wp_radius_m:g} m, L1 period {params.l1_period_s:g} s, "
-        f"{medium} {flow[0]:g},{flow[1]:g} m/s)"
+        f"WP_RADIUS {params.wp_radius_m:g} m, {steering}, {medium} {flow[0]:g},{flow[1]:g} m/s)"
     )
     _, text, written = finish_flight(
         inputs,

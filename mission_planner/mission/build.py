@@ -438,7 +438,8 @@ def build_mission(
         pass_markers=pass_markers,
         hold_lonlat=(float(np.asarray(end_lon)[0]), float(np.asarray(end_lat)[0])),
     )
-    check_item_limit(len(items), limit, arc_tolerance_m=arc_tolerance_m)
+    whose = f"the {profile.name} profile's limit" if max_items is None else "--max-items"
+    check_item_limit(len(items), limit, arc_tolerance_m=arc_tolerance_m, limit_name=whose)
     return Mission(
         items=tuple(items),
         vehicle=profile.name,

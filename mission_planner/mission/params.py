@@ -29,6 +29,7 @@ class ParamRequirement:
     at_most: float | None = None  # no more than this
     set_to: float | None = None  # what --set-params writes (None: never set automatically)
     blocks: bool = False  # with a wrong value the vehicle will not fly the mission at all
+    unit: str = ""
 
     def accepts(self, value: float) -> bool:
         if not math.isfinite(value):
@@ -43,7 +44,7 @@ class ParamRequirement:
         if self.allowed:
             values = [f"{v:g}" for v in self.allowed]
             return values[0] if len(values) == 1 else ", ".join(values[:-1]) + " or " + values[-1]
-        return f"at most {self.at_most:g}"
+        return f"at most {self.at_most:g}{' ' + self.unit if self.unit else ''}"
 
     def to_dict(self) -> dict[str, object]:
         return {"name": self.name, "wanted": self.wanted, "why": self.why}
@@ -86,6 +87,7 @@ def _boat_rules(mission: Mission) -> list[ParamRequirement]:
             f"ArduRover ignores a waypoint's own acceptance radius ({planned:g} m planned) and "
             "turns for the next one within WP_RADIUS; a larger one cuts corners",
             at_most=planned,
+            unit="m",
         )
     ]
 

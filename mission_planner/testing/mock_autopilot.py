@@ -13,7 +13,11 @@ mission protocol the way ArduPilot's ``MissionItemProtocol`` and ``AP_Mission`` 
   an item when no upload is running gets an ERROR ack;
 * items are stored as ArduPilot stores them (lat/lon as 1e-7 degree integers, altitude as
   centimetres truncated, command params packed into ArduPilot's small fields, Rover and Plane
-  differently) and read back from that storage, item 0 being the vehicle's home.
+  differently) and read back from that storage, item 0 being the vehicle's home; checked item
+  by item against real ArduRover and ArduPlane read-backs (tests/link/test_sitl_records.py);
+* a few parameters (``testing.mock_params``), read and set with PARAM_REQUEST_READ/PARAM_SET;
+* start-up as SITL does it (``MockTiming.boot_s``): initialising heartbeats, and NO_SPACE
+  "Only 0 items are supported" to an upload meanwhile.
 
 Faults can be injected: packet drop each way, duplication, delay and jitter, reordering, and a
 reboot in the middle of an upload. With ``flight=FlightSim(...)`` it also flies: it accepts ARM,
@@ -846,6 +850,14 @@ def _parse_home(text: str) -> tuple[float, float, float]:
     return (vals[0], vals[1], vals[2] if len(vals) == 3 else 0.0)
 
 
+def _parse_param(text: str) -> tuple[str, float]:
+    name, _, value = text.partition("=")
+    try:
+        return name.strip().upper(), float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}") from None
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run a mock autopilot until Ctrl-C."""
     ap = argparse.ArgumentParser(
@@ -889,6 +901,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument(
         "--position-hz", type=float, default=4.0, help="GLOBAL_POSITION_INT per simulated second"
     )
+    ap.add_argument(
+        "--param",
+        type=_parse_param,
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="a vehicle parameter (repeatable), e.g. RTL_AUTOLAND=2 for a plane that lands",
+    )
+    ap.add_argument(
+        "--boot-s",
+        type=float,
+        default=0.0,
+        metavar="S",
+        help="initialise for S seconds first, as SITL does (NO_SPACE 'Only 0 items')",
+    )
     args = ap.parse_args(argv)
     faults = Faults(
         drop_in=args.drop,
@@ -909,9 +936,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         request_int=args.request_int,
         home=args.home,
         faults=faults,
-        timing=replace(MockTiming(), rerequest_s=args.rerequest),
+        timing=replace(MockTiming(), rerequest_s=args.rerequest, boot_s=args.boot_s),
         seed=args.seed,
         flight=FlightSim(speedup=args.speedup, position_hz=args.position_hz) if args.fly else None,
+        params=dict(args.param),
     )
     where = f"udp {args.host}:{mock.udp_port}"
     if args.tcp_port is not None:

@@ -608,9 +608,7 @@ def _leg_speed(a: tuple[float, float], b: tuple[float, float], speed: float) -> 
     return min(speed, math.sqrt(_ACCEL_MAX_M_S2 * math.hypot(b[0] - a[0], b[1] - a[1])))
 
 
-def _corner_share(
-    a: tuple[float, float], b: tuple[float, float], c: tuple[float, float]
-) -> float:
+def _corner_share(a: tuple[float, float], b: tuple[float, float], c: tuple[float, float]) -> float:
     """The share of speed kept through the corner at b: two overlapping legs' velocities add
     to cos(turn / 2) of it (SCurve::advance_target_along_track blends them)."""
     turn = _wrap(math.atan2(c[1] - b[1], c[0] - b[0]) - math.atan2(b[1] - a[1], b[0] - a[0]))

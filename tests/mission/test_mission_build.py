@@ -197,7 +197,8 @@ def test_too_many_items_names_count_limit_and_options():
             max_items=50,
         )
     text = str(err.value)
-    assert f"has {err.value.count} items" in text and "at most 50" in text
+    assert f"has {err.value.count} items but --max-items is 50" in text
+    assert "Re-plan" in text
     assert err.value.count > 50
     for option in ("--arc-tolerance", "--swath-width", "--split", "--max-items"):
         assert option in text
