@@ -5,8 +5,9 @@
 
 Every lake is planned once as a boat plan (native solver, ``vehicle="boat"``: safe water, 5 m
 margin, shoreline passes) and its mission (passes marked) is flown by the simulated ArduRover
-boat (mission_planner.testing.sim_vehicle: WP_RADIUS, L1 tracking,
-turn rate <= speed / radius), then judged by mission_planner.flown.flown_report, the report
+boat (mission_planner.testing.sim_vehicle: ArduRover's S-curve target and position
+controller, WP_RADIUS, turn rate <= speed / radius), then judged by
+mission_planner.flown.flown_report, the report
 ``simulate`` prints. Per lake:
 
 * baseline: the mission as planned (arc tolerance 0.3 m, WP_RADIUS 2 m), and in a steady

@@ -4,8 +4,8 @@ It accepts what ``sitl_scripts/fly_mission.py`` passes to ardurover/arduplane (`
 --home LAT,LON,ALT,HDG --speedup N --defaults A,B --serial0 udpclient:HOST:PORT --serial1 none
 --serial2 none``; anything else, ``-S`` included, is an error), loads the parameter files into
 the mock, and serves it sending to that UDP port until terminated, as SITL does. It starts up
-as ArduPilot SITL was recorded doing: three seconds of "initialising" heartbeats (NO_SPACE "Only 0
-items are supported" to an upload), then a boat that refuses AUTO for three more seconds, until
+as ArduPilot SITL was recorded doing: 1.2 s of "initialising" heartbeats (NO_SPACE "Only 0
+items are supported" to an upload), then a boat that refuses AUTO for a second more, until
 its EKF has a position.
 """
 
@@ -54,10 +54,10 @@ def main() -> int:
         udp_out=(host, int(port)),
         home=(lat, lon, alt),
         flight=FlightSim(
-            speedup=args.speedup, position_hz=2.0, position_after_s=6.0 * args.speedup
+            speedup=args.speedup, position_hz=2.0, position_after_s=2.5 * args.speedup
         ),
         params=params,
-        timing=MockTiming(boot_s=3.0),
+        timing=MockTiming(boot_s=1.2, heartbeat_s=0.4),
     )
     print(f"fake SITL {args.model} at {args.home}, sending to {host}:{port}", flush=True)
     try:
