@@ -300,8 +300,14 @@ def format_summary(s: dict) -> str:
     if bound is None:
         bound_text = "none"
     else:
-        gap = 100 * (transit - bound) / transit if transit > 0 else 0.0
-        bound_text = f"{bound / 1000:.3f} km (the tour is at most {gap:.1f} % above optimal)"
+        # The optimum lies between the bound and the tour: the tour is at most this far above.
+        if bound > 0:
+            gap = 100 * (transit - bound) / bound
+            bound_text = f"{bound / 1000:.3f} km (the tour is at most {gap:.1f} % above optimal)"
+        else:
+            bound_text = "0 km (no bound above zero: the tour's distance from optimal is unknown)"
+        if s.get("bound_method"):
+            bound_text += f"; bound: {s['bound_method']}"
     rows = [
         ("area", f"{s['area_km2']:.3f} km²"),
         ("cells", f"{s['cells']}"),
@@ -442,9 +448,22 @@ def _target_text(s: dict) -> str:
     target = s.get("coverage_target", 1.0)
     if target >= 1.0:
         return ""
+    status = s.get("trim_status", "trimmed")
+    if status != "trimmed":
+        return f" (target {100 * target:g} %: passes not trimmed; {status})"
     before = s.get("passes_untrimmed")
     dropped = f", {before - s['passes']} short passes dropped" if before is not None else ""
     return f" (target {100 * target:g} %: pass ends shortened{dropped})"
+
+
+def _version() -> str:
+    """The installed distribution's version (the package metadata, not a copy of it)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("mission-planner")
+    except PackageNotFoundError:  # run from a source tree that was never installed
+        return "unknown (not installed)"
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -452,6 +471,7 @@ def build_parser() -> argparse.ArgumentParser:
         prog="mission-planner",
         description="Shortest Dubins coverage missions from a lake outline to the autopilot.",
     )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     sub = parser.add_subparsers(dest="command", required=True)
     _add_plan_command(sub)
     add_link_commands(sub)

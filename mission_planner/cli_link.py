@@ -13,10 +13,11 @@ import argparse
 import contextlib
 import sys
 from collections.abc import Callable, Sequence
+from pathlib import Path as FsPath
 from typing import Any, TextIO
 
 from mission_planner.coverage.types import Path
-from mission_planner.errors import MissionPlannerError
+from mission_planner.errors import InvalidOption, MissionPlannerError
 from mission_planner.link import BACKENDS, connect
 from mission_planner.link.params import check_parameters, parameter_lines
 from mission_planner.link.types import (
@@ -301,6 +302,7 @@ def add_link_commands(subparsers: argparse._SubParsersAction) -> None:
     down = subparsers.add_parser("download", help="read the vehicle's mission into a file")
     _add_link_options(down)
     down.add_argument("--out", required=True, help="file to write (.plan, .waypoints, .geojson)")
+    down.add_argument("--overwrite", action="store_true", help="replace --out if it exists")
     down.set_defaults(func=download_command)
 
     clear = subparsers.add_parser("clear", help="delete the mission on the vehicle")
@@ -395,7 +397,9 @@ def _connect(args: argparse.Namespace) -> MissionClient:
 
 
 def download_command(args: argparse.Namespace) -> int:
-    """Read the vehicle's mission and write it to ``--out``."""
+    """Read the vehicle's mission and write it to ``--out`` (never over a file unasked)."""
+    if FsPath(args.out).exists() and not args.overwrite:
+        raise InvalidOption(f"{args.out} exists; pass --overwrite to replace it")
     with _connect(args) as client:
         mission = client.download(timeout_s=args.timeout, progress=_progress(args, sys.stderr))
     target = write_mission_file(mission, args.out)

@@ -40,7 +40,7 @@ from mission_planner.coverage.passes import covering_spans, make_passes
 from mission_planner.coverage.reductions import parse_graph
 from mission_planner.coverage.solve_tour import solve_tour
 from mission_planner.coverage.tour import tour_to_path
-from mission_planner.coverage.trim import Trimmer, check_coverage_target, trim_passes
+from mission_planner.coverage.trim import Trimmer, check_coverage_target
 from mission_planner.coverage.trim_tour import solve_trimmed
 from mission_planner.coverage.types import FINISHES, Cell, Pass, Path, Tour
 from mission_planner.errors import InfeasiblePlan, InvalidOption
@@ -204,7 +204,8 @@ def plan(
         trimmer = Trimmer(passes, area.polygon, swath_width, turn_radius, coverage_target)
         lap("trim")
     elif coverage_target < 1.0:
-        passes = trim_passes(passes, area.polygon, swath_width, turn_radius, coverage_target)
+        trimmer = Trimmer(passes, area.polygon, swath_width, turn_radius, coverage_target)
+        passes = trimmer.trim()[0]
         lap("trim")
     if fence is not None:
         fence_area = load_fence(fence, area)
@@ -226,7 +227,7 @@ def plan(
             "closed": closed,
         }
         path = None
-        if trimmer is not None:
+        if trimmer is not None and free_plane:
             trimmed = solve_trimmed(trimmer, start_xy, turn_radius, **common)
             passes, solved, path = trimmed.passes, trimmed.solved, trimmed.path
         else:
@@ -237,11 +238,12 @@ def plan(
             "solve_mode": solved.mode,
             "solver_status": solved.tour.status,
             "lower_bound_m": solved.tour.lower_bound_m,
+            "bound_method": solved.bound_method,
             "solve_time_s": solved.solve_time_s,
         }
         if solved.lazy is not None:
             solve_figures["solve_rounds"] = solved.lazy.rounds
-        if trimmer is not None:
+        if trimmer is not None and free_plane:
             solve_figures["trim_rounds"] = trimmed.rounds
         lap("solve")
         if path is None:
@@ -270,6 +272,7 @@ def plan(
             "solve_mode": f"{clustering} clustering",
             "solver_status": "feasible",
             "lower_bound_m": None,
+            "bound_method": None,
             "solve_time_s": fleet.planning_time_s,
         }
         lap("solve")
@@ -291,7 +294,7 @@ def plan(
         "speed_m_s": speed_m_s,
         "coverage_fraction": covered,
         "coverage_target": coverage_target,
-        **_trim_figures(untrimmed, passes, coverage_target),
+        **_trim_figures(untrimmed, passes, trimmer),
         "graph": graph,
         "finish": finish,
         **solve_figures,
@@ -331,14 +334,16 @@ LAUNCH_ZONE_M = 100.0
 
 
 def _trim_figures(
-    untrimmed: list[Pass], passes: list[Pass], coverage_target: float
+    untrimmed: list[Pass], passes: list[Pass], trimmer: Trimmer | None
 ) -> dict[str, Any]:
-    """What trimming to the coverage target changed (nothing to say at target 1)."""
-    if coverage_target >= 1.0:
+    """What trimming to the coverage target changed, or why it changed nothing (nothing to
+    say at target 1)."""
+    if trimmer is None:
         return {}
     return {
         "passes_untrimmed": len(untrimmed),
         "untrimmed_coverage_length_m": float(sum(p.length_m for p in untrimmed)),
+        "trim_status": trimmer.status,
     }
 
 

@@ -32,11 +32,15 @@ from mission_planner.coverage.solvers import (
     ProgressCallback,
     solve,
 )
+from mission_planner.coverage.solvers.lower_bound import bound_method
 from mission_planner.coverage.tour import tour_to_path
 from mission_planner.coverage.types import Pass, Pose, Tour, TourStep
 from mission_planner.errors import InfeasiblePlan, SolverGaveUp
 
-__all__ = ["SolvedTour", "solve_tour"]
+__all__ = ["GEOMETRIC_BOUND", "SolvedTour", "solve_tour"]
+
+#: The bound every tour has: each pass entered once, by at least its cheapest way in.
+GEOMETRIC_BOUND = "geometric: the cheapest Dubins way into every pass"
 
 
 @dataclass(frozen=True)
@@ -48,6 +52,7 @@ class SolvedTour:
     mode: str
     solve_time_s: float
     lazy: LazyRounds | None = None
+    bound_method: str = GEOMETRIC_BOUND
 
 
 def solve_tour(
@@ -131,8 +136,10 @@ def solve_tour(
             f"--graph {graph}: no tour found in the reduced graph ({exc}); "
             "use a larger Z or a less restrictive --graph"
         ) from None
-    if solution.lower_bound is not None and graph == "complete":
-        bound = max(bound, solution.lower_bound)
+    method = GEOMETRIC_BOUND
+    if solution.lower_bound is not None and graph == "complete" and solution.lower_bound > bound:
+        bound = solution.lower_bound
+        method = _solver_bound_method(solution, problem.n_clusters)
     status = (
         solution.status if graph == "complete" and (lazy is None or lazy.converged) else "feasible"
     )
@@ -144,4 +151,12 @@ def solve_tour(
         transit = transit.transit_length_m
     tour = Tour(start, steps, transit, status, bound, closed)
     seconds = solution.solve_time_s if lazy is None else time.perf_counter() - t0
-    return SolvedTour(tour, solution.solver, "dense", seconds, lazy)
+    return SolvedTour(tour, solution.solver, "dense", seconds, lazy, method)
+
+
+def _solver_bound_method(solution: GtspSolution, n_clusters: int) -> str:
+    if solution.status == "optimal":
+        return f"the {solution.solver} solver's proof of optimality"
+    if solution.solver == "native":
+        return bound_method(n_clusters)
+    return f"the {solution.solver} solver's bound"

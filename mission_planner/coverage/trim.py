@@ -156,15 +156,27 @@ class Trimmer:
         self.full = 1.0  # verified coverage of the exact passes (measured when trimming)
         self.spare_m2 = 0.0  # area the target lets go, verified on the exact passes
         self.error = 1.0  # area really lost per square metre the model counts, once measured
-        if self.target >= 1.0 or not self.passes:
+        #: What the last trim did: "trimmed", or why the passes came back exact.
+        self.status = "not asked: coverage target 1"
+        if self.target >= 1.0:
+            return
+        if not self.passes:
+            self.status = "gave up: no passes"
             return
         self.full = passes_coverage(self.passes, lake, swath_width_m)
         if self.full <= self.target:
+            self.status = (
+                f"gave up: the exact passes cover {100 * self.full:.3f} %, no more than the "
+                "target, so nothing can be let go"
+            )
             return
         model = _Model(self.passes, lake, swath_width_m, turn_radius_m)
         if model.movable.any():
             self.model = model
             self.spare_m2 = (self.full - self.target) * float(lake.area)
+            self.status = "not trimmed yet"
+        else:
+            self.status = "gave up: no pass end can move (only curved shoreline passes)"
 
     def trim(
         self, turns: Turns | None = None, dropped: Sequence[int] = ()
@@ -188,8 +200,13 @@ class Trimmer:
                 lost = (self.full - covered) * float(self.lake.area)
                 if state.spent > 0.01 * self.spare_m2 and lost > 0.0:
                     self.error = lost / state.spent
+                self.status = "trimmed"
                 return out, kept
             budget *= BACKOFF
+        self.status = (
+            f"gave up: no trimmed set verified at the target in {MAX_TRIES} tries; the exact "
+            "passes are kept"
+        )
         return untouched
 
 

@@ -38,7 +38,10 @@ __all__ = [
 ]
 
 
-def _loader(module: str) -> Callable[..., MissionClient]:
+def _loader(module: str, package: str, extra: str | None) -> Callable[..., MissionClient]:
+    """A connect function that imports ``module`` when called; only the absence of the MAVLink
+    ``package`` it wraps is "not installed" (a bug inside the backend raises as it is)."""
+
     def connect_with(
         connection: str | Endpoint,
         *,
@@ -48,10 +51,13 @@ def _loader(module: str) -> Callable[..., MissionClient]:
     ) -> MissionClient:
         try:
             mod = import_module(f"mission_planner.link.{module}")
-        except ImportError as err:
+        except ModuleNotFoundError as err:
+            if (err.name or "").split(".")[0] != package:
+                raise
+            how = f"pip install 'mission-planner[{extra}]'" if extra else f"pip install {package}"
             raise InvalidOption(
-                f"backend {module.removesuffix('_backend')!r} is not available ({err}); "
-                "install it with: pip install 'mission-planner[mavsdk]'"
+                f"backend {module.removesuffix('_backend')!r} needs the {package} package, "
+                f"which is not installed; install it with: {how}"
             ) from None
         return mod.connect(connection, baud=baud, timing=timing, target_system=target_system)
 
@@ -60,8 +66,8 @@ def _loader(module: str) -> Callable[..., MissionClient]:
 
 
 BACKENDS: dict[str, Callable[..., MissionClient]] = {
-    "pymavlink": _loader("pymavlink_backend"),
-    "mavsdk": _loader("mavsdk_backend"),
+    "pymavlink": _loader("pymavlink_backend", "pymavlink", None),
+    "mavsdk": _loader("mavsdk_backend", "mavsdk", "mavsdk"),
 }
 
 

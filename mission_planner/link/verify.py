@@ -215,7 +215,8 @@ def _compare_one(
         planned_v = getattr(want, f"param{k}")
         got_v = getattr(got, f"param{k}")
         if rule is None:
-            if planned_v != 0.0 and not math.isnan(planned_v):
+            kept = _same(planned_v, got_v, 1e-6 * max(1.0, abs(planned_v)))
+            if planned_v != 0.0 and not math.isnan(planned_v) and not kept:
                 _count(tolerated, f"command {cmd} param{k} is not stored by this firmware")
             continue
         expected = rule(_f32(planned_v))
@@ -230,7 +231,8 @@ def _compare_one(
             _count(tolerated, f"command {cmd} param{k} stored rounded")
     location = cmd in LOCATION_COMMANDS if ardupilot else True
     if not location:
-        if want.x != 0.0 or want.y != 0.0 or want.z != 0.0:
+        moved = (want.x, want.y, want.z) != (got.x, got.y, got.z)
+        if (want.x != 0.0 or want.y != 0.0 or want.z != 0.0) and moved:
             _count(tolerated, f"command {cmd} x/y/z not stored by this firmware")
         return
     want_class = _FRAME_CLASS.get(want.frame, f"frame {want.frame}")

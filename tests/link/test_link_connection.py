@@ -98,3 +98,22 @@ def test_serial_transport_moves_bytes_both_ways_on_a_pty():
     finally:
         os.close(master)
         os.close(slave)
+
+
+def test_a_missing_mavsdk_says_how_to_install_it_but_a_broken_backend_raises_as_it_is(
+    monkeypatch,
+):
+    import sys
+    import types
+
+    from mission_planner.link import connect
+
+    monkeypatch.delitem(sys.modules, "mission_planner.link.mavsdk_backend", raising=False)
+    monkeypatch.setitem(sys.modules, "mavsdk", None)  # as if not installed
+    with pytest.raises(InvalidOption, match=r"needs the mavsdk package.*mission-planner\[mavsdk\]"):
+        connect("udpin:127.0.0.1:0", backend="mavsdk")
+    monkeypatch.delitem(sys.modules, "mission_planner.link.mavsdk_backend", raising=False)
+    monkeypatch.setitem(sys.modules, "mavsdk", types.ModuleType("mavsdk"))  # installed, broken
+    with pytest.raises(ImportError) as err:
+        connect("udpin:127.0.0.1:0", backend="mavsdk")
+    assert not isinstance(err.value, InvalidOption)

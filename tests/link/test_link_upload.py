@@ -304,6 +304,12 @@ def test_download_reports_the_vehicle_home_and_clear_empties_the_mission(tmp_pat
             == 0
         )
         assert out_file.is_file() and str(len(mission.items)) in capsys.readouterr().out
+        again = ["download", "--connection", mock.udp_connection, "--out", str(out_file)]
+        before = out_file.read_bytes()
+        assert cli_link.main([*again, *FAST_CLI, "-q"]) == 2  # an existing file is kept
+        assert "exists; pass --overwrite" in capsys.readouterr().err
+        assert out_file.read_bytes() == before
+        assert cli_link.main([*again, *FAST_CLI, "-q", "--overwrite"]) == 0
         assert cli_link.main(["clear", "--connection", mock.tcp_connection, *FAST_CLI]) == 0
         assert len(mock.mission()) == 1  # only home is left
 

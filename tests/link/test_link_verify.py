@@ -47,6 +47,9 @@ def test_rover_drops_waypoint_param2_and_param3_and_keeps_whole_seconds():
     ok = _cmp(planned, _wp(param1=3.0), ROVER)
     assert ok.equal and any("not stored" in n for n in ok.notes)
     assert not _cmp(planned, _wp(param1=4.0), ROVER).equal
+    # A vehicle that echoes them back changed nothing, so nothing is said to be tolerated.
+    echoed = _cmp(planned, _wp(param1=3.0, param2=2.0, param3=1.0), ROVER)
+    assert echoed.equal and not any("not stored" in n for n in echoed.notes)
 
 
 def test_coordinates_within_1e7_degree_and_altitude_within_a_centimetre():

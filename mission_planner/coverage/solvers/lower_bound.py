@@ -16,7 +16,7 @@ from numba import njit
 
 from mission_planner.coverage.solvers.problem import GtspProblem
 
-__all__ = ["assignment_bound", "cluster_distance_matrix", "lower_bound"]
+__all__ = ["assignment_bound", "bound_method", "cluster_distance_matrix", "lower_bound"]
 
 _ASSIGNMENT_MAX = 2500  # clusters; the Hungarian kernel is O(m^3) in the worst case
 # Relative slack taken off a bound computed from non-integer weights: a float Hungarian can end
@@ -68,6 +68,16 @@ def assignment_bound(dist: np.ndarray) -> float:
     if not integral:
         value -= _FLOAT_SLACK * (abs(value) + 1.0)
     return value
+
+
+def bound_method(n_clusters: int) -> str:
+    """Which relaxation :func:`lower_bound` solves at this size, in words for the summary."""
+    if n_clusters > _ASSIGNMENT_MAX:
+        return (
+            f"row/column reduction of the assignment relaxation (over {_ASSIGNMENT_MAX} "
+            "clusters: weaker than the exact assignment)"
+        )
+    return "assignment relaxation"
 
 
 def lower_bound(problem: GtspProblem) -> float:
