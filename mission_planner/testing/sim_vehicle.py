@@ -514,11 +514,17 @@ class SimVehicle:
         blended: ArduRover's S-curve adds the end of one leg to the start of the next within
         max(WP_RADIUS, TURN_RADIUS) of the waypoint (``SCurve::advance_target_along_track``), so
         the target rounds the corner inside it; here, the middle of the path points half a
-        blend window behind and ahead, a window of WP_RADIUS either side."""
-        window = self.params.wp_radius_m
+        blend window behind and ahead, a window of WP_RADIUS either side, at most half of
+        each leg at the corner (a leg's S-curve overlaps only its neighbours')."""
         s = nav.target_s_m
         ox, oy = nav.origin
         tx, ty = nav.target
+        corner = nav.after if s > 0.5 * length else nav.before
+        near = nav.target if s > 0.5 * length else nav.origin
+        other = math.dist(corner, near) if corner is not None else 0.0
+        window = min(self.params.wp_radius_m, 0.5 * length, 0.5 * other) if other else 0.0
+        if window <= 1e-6:
+            return (ox + ux * s, oy + uy * s), (ux, uy)
 
         def along(d: float) -> tuple[float, float]:
             if d <= 0.0:
@@ -537,8 +543,6 @@ class SimVehicle:
                 return tx + (ax - tx) * f, ty + (ay - ty) * f
             return ox + ux * d, oy + uy * d
 
-        if length <= 1e-6:
-            return (tx, ty), (0.0, 0.0)
         bx, by = along(s - window)
         ax, ay = along(s + window)
         span = 2.0 * window
