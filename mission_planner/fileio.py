@@ -72,6 +72,11 @@ class OutputSet:
         """Raise before any work is written if an output would replace an existing file."""
         if self.out_dir.exists() and not self.out_dir.is_dir():
             raise InvalidOption(f"--out {self.out_dir} exists and is not a directory")
+        base = next(p for p in (self.out_dir, *self.out_dir.parents) if p.exists())
+        if not base.is_dir():
+            raise InvalidOption(f"cannot create --out {self.out_dir}: {base} is not a directory")
+        if not os.access(base, os.W_OK | os.X_OK):
+            raise InvalidOption(f"cannot write --out {self.out_dir}: {base} is not writable")
         if self.overwrite:
             return
         taken = [n for n in self._files if (self.out_dir / n).exists()]

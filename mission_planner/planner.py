@@ -152,6 +152,7 @@ def plan(
             progress(stage, 1.0)
 
     _check_parameters(swath_width, turn_radius, time_limit_s, speed_m_s, vehicles)
+    _check_vehicle_options(vehicle, turn_radius, fence, graph, vehicles)
     coverage_target = check_coverage_target(coverage_target)
     stagger_delays(vehicles, stagger_s)  # a bad --stagger-s fails before any work
     closed = _check_finish(finish, vehicles)
@@ -169,8 +170,6 @@ def plan(
     layout = None
     transits = None
     fence_water = None
-    if vehicle == "boat" and fence is not None:
-        raise InvalidOption("--fence is for planes: a boat's path keeps to the lake already")
     if vehicle == "boat":
         launch = None if start_lonlat is None else start_point(area, [], start_lonlat)
         layout = layout_boat(area.polygon, swath_width, turn_radius, sweep, shore_margin_m, launch)
@@ -185,8 +184,6 @@ def plan(
         transits = WaterTransits(water, turn_radius)
         lap("water")
     else:
-        if vehicle != "plane":
-            raise InvalidOption(f"vehicle must be 'plane' or 'boat', got {vehicle!r}")
         outline = choose_outline(area, swath_width, turn_radius, math.degrees(sweep))
         lap("simplify")
         mono = decompose(outline, sweep)
@@ -250,8 +247,6 @@ def plan(
             path = tour_to_path(solved.tour, passes, turn_radius, drive)
         paths = (path,)
     else:
-        if graph != "complete":
-            raise InvalidOption("--graph reductions apply to one vehicle; use --vehicles 1")
         fleet = plan_vehicles(
             clustering,
             passes,
@@ -523,6 +518,23 @@ def _check_parameters(
     for ok, message in checks:
         if not ok:
             raise InvalidOption(message)
+
+
+def _check_vehicle_options(
+    vehicle: str, turn_radius: float, fence: object, graph: str, vehicles: int
+) -> None:
+    """Option combinations that cannot work, refused before any work."""
+    if vehicle not in ("plane", "boat"):
+        raise InvalidOption(f"vehicle must be 'plane' or 'boat', got {vehicle!r}")
+    if vehicle == "boat" and fence is not None:
+        raise InvalidOption("--fence is for planes: a boat's path keeps to the lake already")
+    if vehicle == "boat" and turn_radius <= 0:
+        raise InvalidOption(
+            "--turn-radius must be > 0 m for a boat: its turns are kept inside the water with "
+            "clearance proportional to the radius (the boat profile's is 8 m)"
+        )
+    if graph != "complete" and vehicles > 1:
+        raise InvalidOption("--graph reductions apply to one vehicle; use --vehicles 1")
 
 
 def _check_fits(area: Area, swath_width: float) -> None:

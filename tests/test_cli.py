@@ -104,6 +104,15 @@ def test_existing_outputs_are_not_overwritten(tmp_path, capsys):
     assert main(["plan", SAMPLE, *FAST, "--out", str(out), "--overwrite"]) == 0
 
 
+def test_an_out_that_cannot_be_created_is_refused_before_planning(tmp_path, capsys):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("mine")
+    assert main(["plan", SAMPLE, *FAST, "--out", str(blocker / "sub"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert f"{blocker} is not a directory" in err and "Traceback" not in err
+    assert main(["--version"]) == 0
+
+
 @pytest.mark.parametrize(
     ("args", "message"),
     [

@@ -97,6 +97,22 @@ def test_bad_parameters(kwargs, message):
         plan(GEODATA / "sample_lake.geojson", **kwargs)
 
 
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"vehicle": "boat", "fence": {"type": "Polygon"}}, "--fence is for planes"),
+        ({"vehicle": "boat", "turn_radius": 0.0}, "must be > 0 m for a boat"),
+        ({"graph": "specified", "vehicles": 2}, "apply to one vehicle"),
+        ({"vehicle": "submarine"}, "'plane' or 'boat'"),
+    ],
+)
+def test_option_combinations_are_refused_before_the_lake_is_even_read(kwargs, message):
+    """The lake file does not exist: the refusal comes first, before any work."""
+    options = {"swath_width": 60.0, "turn_radius": 10.0} | kwargs
+    with pytest.raises(InvalidOption, match=message):
+        plan(GEODATA / "nope.geojson", **options)
+
+
 def test_missing_file():
     with pytest.raises(InvalidGeometry, match="no such file"):
         plan(GEODATA / "nope.geojson", swath_width=60, turn_radius=10)
