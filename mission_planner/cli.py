@@ -37,6 +37,17 @@ def _lonlat(text: str) -> tuple[float, float]:
     return lon, lat
 
 
+def compass_to_ccw_east_deg(compass_deg: float) -> float:
+    """A pass direction in compass degrees (clockwise from north) as the library's degrees
+    counter-clockwise from east; passes have no sense of travel, so modulo 180."""
+    return (90.0 - compass_deg) % 180.0
+
+
+def ccw_east_to_compass_deg(ccw_deg: float) -> float:
+    """The inverse of :func:`compass_to_ccw_east_deg` (modulo 180)."""
+    return (90.0 - ccw_deg) % 180.0
+
+
 def _angle(text: str) -> float | None:
     if text == "auto":
         return None
@@ -60,7 +71,8 @@ def _add_plan_command(sub: argparse._SubParsersAction) -> None:
         "--angle",
         type=_angle,
         default=None,
-        help="pass direction: 'auto' (default) or degrees CCW from east",
+        help="pass direction: 'auto' (default) or compass degrees, clockwise from north, as "
+        "QGroundControl's survey angle and --land-heading (0: passes run north-south)",
     )
     p.add_argument(
         "--start",
@@ -174,7 +186,7 @@ def _run_plan(args: argparse.Namespace) -> int:
         args.lake,
         swath_width=args.swath_width,
         turn_radius=args.turn_radius,
-        angle_deg=args.angle,
+        angle_deg=None if args.angle is None else compass_to_ccw_east_deg(args.angle),
         start_lonlat=args.start,
         solver=args.solver,
         graph=args.graph,
@@ -311,7 +323,10 @@ def format_summary(s: dict) -> str:
     rows = [
         ("area", f"{s['area_km2']:.3f} km²"),
         ("cells", f"{s['cells']}"),
-        ("passes", f"{s['passes']} at {s['sweep_angle_deg']:.1f}° CCW from east"),
+        (
+            "passes",
+            f"{s['passes']} along {ccw_east_to_compass_deg(s['sweep_angle_deg']):.1f}° (compass)",
+        ),
         ("coverage length", f"{s['coverage_length_m'] / 1000:.3f} km"),
         ("transit length", f"{transit / 1000:.3f} km ({status}, {s['solver']})"),
         ("transit lower bound", bound_text),

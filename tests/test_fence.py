@@ -56,7 +56,7 @@ def test_cli_fence_is_printed_and_a_bad_file_exits_2(tmp_path, capsys):
     fence = tmp_path / "fence.geojson"
     fence.write_text(json.dumps(geojson_from_metres(FENCE)))
     args = ["plan", str(lake), "--vehicle", "plane", "--swath-width", "50", "--turn-radius", "15"]
-    args += ["--angle", "90", "--time-limit", "1", "--quiet"]
+    args += ["--angle", "0", "--time-limit", "1", "--quiet"]  # compass: passes north-south
     assert main([*args, "--fence", str(fence), "--out", str(tmp_path / "o")]) == 0
     assert "inside fence         100.000 % of the path" in capsys.readouterr().out
     assert (
