@@ -13,12 +13,11 @@ from typing import Any
 import numpy as np
 
 from mission_planner.blind.cli import add_blind_command
-from mission_planner.boat import DEFAULT_SHORE_MARGIN_M
 from mission_planner.cli_link import add_link_commands, add_mission_options, missions_from_args
 from mission_planner.cli_simulate import add_simulate_command
-from mission_planner.coverage.multi import CLUSTERING
 from mission_planner.coverage.solvers import SOLVERS
 from mission_planner.coverage.types import FINISHES
+from mission_planner.defaults import CLUSTERING, DEFAULT_SHORE_MARGIN_M
 from mission_planner.errors import InfeasiblePlan, InvalidOption, MissionPlannerError
 from mission_planner.mission import MISSION_SUFFIXES, get_profile, mission_file_text
 from mission_planner.mission.check import LEG_TOLERANCE_M, fleet_share_coverage, track_inside

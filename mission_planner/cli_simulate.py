@@ -11,8 +11,7 @@ from __future__ import annotations
 import argparse
 import math
 
-from mission_planner.flown.run import FLOWN_VEHICLES, finish_flight, load_inputs, reserve_outputs
-from mission_planner.testing.sim_vehicle import SimParams, simulate
+from mission_planner.defaults import FLOWN_VEHICLES
 
 __all__ = ["add_simulate_command", "parse_vector", "run_simulate"]
 
@@ -130,6 +129,9 @@ def add_simulate_command(sub: argparse._SubParsersAction) -> None:
 
 def run_simulate(args: argparse.Namespace) -> int:
     """Fly, print the report, write the files; 0 if the mission ran to its end, 1 if not."""
+    from mission_planner.flown.run import finish_flight, load_inputs, reserve_outputs
+    from mission_planner.testing.sim_vehicle import SimParams, simulate
+
     outputs = reserve_outputs(args.out, args.overwrite)
     inputs = load_inputs(args.mission, args.lake, args.swath_width, args.vehicle)
     flow = args.current or args.wind or (0.0, 0.0)

@@ -26,7 +26,6 @@ from mission_planner.blind.graph import Layer
 from mission_planner.blind.motion import bound_distance
 from mission_planner.blind.pipeline import BlindResult, plan_blind, prepare
 from mission_planner.blind.planner import PLANNERS
-from mission_planner.blind.report import coverage_plot_png, coverage_table, heatmap_png
 from mission_planner.blind.simulate import MonteCarloReport, monte_carlo
 from mission_planner.errors import InvalidOption, MissionPlannerError
 
@@ -118,6 +117,9 @@ def _plan_json(
 
 def run_blind(args: argparse.Namespace, *, log: Callable[[str], None] | None = None) -> dict:
     """Plan for every θmax, check, render, and write the outputs; returns a summary."""
+    # matplotlib loads only to draw: not for the main parser nor --help
+    from mission_planner.blind.report import coverage_plot_png, coverage_table, heatmap_png
+
     say = log or (lambda _msg: None)
     if not (math.isfinite(args.radius) and args.radius > 0):
         raise InvalidOption(f"--radius must be > 0 m, got {args.radius}")

@@ -28,6 +28,7 @@ from mission_planner.boat.water import UnreachableWater, Water, make_water
 from mission_planner.coverage.decomposition import MonotoneCell, decompose
 from mission_planner.coverage.passes import make_passes
 from mission_planner.coverage.types import Pass, Path
+from mission_planner.defaults import DEFAULT_SHORE_MARGIN_M
 from mission_planner.verify import pass_lines
 
 __all__ = [
@@ -41,8 +42,6 @@ __all__ = [
     "layout_boat",
 ]
 
-#: Default distance kept from the mapped shoreline: GPS error plus outline error.
-DEFAULT_SHORE_MARGIN_M = 5.0
 # Inner-region outline tolerance, as a fraction of the swath (far below the footprint).
 _SIMPLIFY_SWATHS = 0.01
 _QUAD_SEGS = 8

@@ -9,6 +9,7 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
+from mission_planner.defaults import FLOWN_VEHICLES
 from mission_planner.errors import InvalidOption
 from mission_planner.fileio import OutputSet
 from mission_planner.flown.legs import MissionGeometry, mission_geometry
@@ -20,7 +21,6 @@ from mission_planner.mission import Mission, read_mission
 
 __all__ = ["FLOWN_VEHICLES", "FlownInputs", "finish_flight", "load_inputs", "reserve_outputs"]
 
-FLOWN_VEHICLES = ("boat", "plane")
 
 
 @dataclass(frozen=True)

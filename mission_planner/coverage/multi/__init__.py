@@ -37,6 +37,7 @@ from mission_planner.coverage.multi.separation import (
 from mission_planner.coverage.multi.split import TourSplit, min_max_partition, split_tour
 from mission_planner.coverage.partition import DENSE_MAX_PASSES
 from mission_planner.coverage.types import Pass
+from mission_planner.defaults import CLUSTERING
 from mission_planner.errors import InvalidOption
 
 __all__ = [
@@ -62,8 +63,6 @@ __all__ = [
     "stagger_delays",
 ]
 
-#: The ``--clustering`` choices; the first is the default.
-CLUSTERING: tuple[str, ...] = ("route", "area")
 
 
 def plan_vehicles(

@@ -1,17 +1,19 @@
 """GTSP solvers chosen by name: ``solve(problem, method="ortools", ...)``.
 
 Every solver is a plain function ``(problem, *, time_limit_s, seed, progress) -> GtspSolution``
-registered in ``SOLVERS``; the CLI's ``--solver`` choices are its keys. Those in ``WARM_STARTS``
-also take ``initial``, a tour to start from.
+in a module of its own, registered by name in ``SOLVERS`` (name -> module); the CLI's
+``--solver`` choices are its keys. A solver's module (numba, OR-Tools) is imported only when
+that solver runs, so naming them costs nothing. Those in ``WARM_STARTS`` also take
+``initial``, a tour to start from.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from importlib import import_module
 
 import numpy as np
 
-from mission_planner.coverage.solvers import exact, native, ortools
 from mission_planner.coverage.solvers.problem import (
     GtspProblem,
     GtspSolution,
@@ -32,10 +34,10 @@ __all__ = [
 
 Solver = Callable[..., GtspSolution]
 
-SOLVERS: dict[str, Solver] = {
-    "ortools": ortools.solve,
-    "native": native.solve,
-    "exact": exact.solve,
+SOLVERS: dict[str, str] = {
+    "ortools": "mission_planner.coverage.solvers.ortools",
+    "native": "mission_planner.coverage.solvers.native",
+    "exact": "mission_planner.coverage.solvers.exact",
 }
 #: Solvers that start from a given tour when asked (the others start from their own).
 WARM_STARTS = frozenset({"native"})
@@ -56,7 +58,7 @@ def solve(
     solver in ``WARM_STARTS`` starts its search; the others ignore it.
     """
     try:
-        solver = SOLVERS[method]
+        module = SOLVERS[method]
     except KeyError:
         raise InvalidOption(
             f"unknown solver {method!r}; choose one of {', '.join(sorted(SOLVERS))}"
@@ -64,4 +66,5 @@ def solve(
     if time_limit_s <= 0:
         raise InvalidOption(f"time limit must be > 0 s, got {time_limit_s}")
     warm = {"initial": initial} if initial is not None and method in WARM_STARTS else {}
+    solver: Solver = import_module(module).solve
     return solver(problem, time_limit_s=time_limit_s, seed=seed, progress=progress, **warm)
