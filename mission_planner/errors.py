@@ -10,6 +10,7 @@ __all__ = [
     "MissionPlannerError",
     "SolverGaveUp",
     "TooManyItems",
+    "UnsafePlan",
     "UploadTimeout",
     "VehicleRejected",
 ]
@@ -29,6 +30,11 @@ class InvalidOption(MissionPlannerError):
 
 class InfeasiblePlan(MissionPlannerError):
     """No valid plan exists for these inputs (e.g. a reduction left no tour)."""
+
+
+class UnsafePlan(InfeasiblePlan):
+    """A path or mission that would leave safe water or its fence, or miss its own share of
+    the passes: refused by the library itself, so no caller can send it to a vehicle."""
 
 
 class SolverGaveUp(MissionPlannerError):
