@@ -8,20 +8,15 @@ import json
 import sys
 import time
 from collections.abc import Sequence
-from typing import Any
-
-import numpy as np
 
 from mission_planner.blind.cli import add_blind_command
-from mission_planner.cli_link import add_link_commands, add_mission_options, missions_from_args
+from mission_planner.cli_link import add_link_commands, add_mission_options, mission_options
 from mission_planner.cli_simulate import add_simulate_command
 from mission_planner.coverage.solvers import SOLVERS
 from mission_planner.coverage.types import FINISHES
 from mission_planner.defaults import CLUSTERING, DEFAULT_SHORE_MARGIN_M
-from mission_planner.errors import InfeasiblePlan, InvalidOption, MissionPlannerError
+from mission_planner.errors import InvalidOption, MissionPlannerError
 from mission_planner.mission import MISSION_SUFFIXES, get_profile, mission_file_text
-from mission_planner.mission.check import LEG_TOLERANCE_M, fleet_share_coverage, track_inside
-from mission_planner.mission.params import vehicle_parameters
 
 __all__ = ["build_parser", "main"]
 
@@ -167,6 +162,7 @@ class StageReporter:
 
 def _run_plan(args: argparse.Namespace) -> int:
     from mission_planner.fileio import OutputSet
+    from mission_planner.missions import plan_missions
     from mission_planner.output import path_feature_collection, plan_to_json, plot_plan
     from mission_planner.planner import plan
 
@@ -202,20 +198,14 @@ def _run_plan(args: argparse.Namespace) -> int:
         fence=args.fence,
         finish=args.finish,
     )
-    _refuse_unsafe_path(result)
-    missions = _missions(result, args)
-    _refuse_missions_leaving_water(result, missions, args)
-    result = _with_mission_coverage(result, missions, args)  # refuses before any write
-    needs = vehicle_parameters([m for _, _, m in missions])
-    result = dataclasses.replace(
-        result, summary=result.summary | {"vehicle_parameters": [r.to_dict() for r in needs]}
-    )
+    produced = plan_missions(result, mission_options(args))  # checked: refuses before writing
+    result = dataclasses.replace(result, summary=produced.summary)
     outputs.add("path.geojson", json.dumps(path_feature_collection(result.paths, result.area)))
     outputs.add("plan.json", plan_to_json(result))
     outputs.add("plan.png", plot_plan(result))
-    for _, stem, mission in missions:
+    for planned in produced.missions:
         for suffix in MISSION_SUFFIXES:
-            outputs.add(stem + suffix, mission_file_text(mission, suffix))
+            outputs.add(planned.stem + suffix, mission_file_text(planned.mission, suffix))
     written = outputs.commit()
     if args.json:
         print(json.dumps(result.summary, indent=1))
@@ -236,71 +226,6 @@ def _check_end_action(args: argparse.Namespace) -> None:
             "by water)"
         )
     args.end = "hold"
-
-
-def _missions(result: Any, args: argparse.Namespace) -> list[tuple[int, str, Any]]:
-    """(vehicle from 0, file stem, Mission) for every vehicle and sortie: mission[_k] or
-    vehicle-N[_k]."""
-    start = result.tours[0].start
-    lon, lat = result.area.to_lonlat(np.array([start.x_m]), np.array([start.y_m]))
-    launch = (float(lon[0]), float(lat[0]))
-    out = []
-    for v, path in enumerate(result.paths, start=1):
-        base = "mission" if len(result.paths) == 1 else f"vehicle-{v}"
-        transit = None if result.transits is None else result.transits.polyline
-        missions = missions_from_args(path, result.area.to_lonlat, launch, args, transit=transit)
-        for k, mission in enumerate(missions, start=1):
-            out.append((v - 1, base if len(missions) == 1 else f"{base}_{k}", mission))
-    return out
-
-
-def _refuse_missions_leaving_water(
-    result: Any, missions: list[tuple[int, str, Any]], args: argparse.Namespace
-) -> None:
-    """A boat mission is checked as the autopilot drives it, straight from item to item.
-
-    The path was checked at 1 m; the items add chords of its arcs (within the arc tolerance
-    and the merge, 1.5 x it), a sortie's way out and back, and the end action's way home.
-    """
-    if result.summary["vehicle"] != "boat" or result.transits is None:
-        return
-    slack = 1.5 * args.arc_tolerance + LEG_TOLERANCE_M
-    region = result.transits.water.safe.buffer(slack)
-    for _, stem, mission in missions:
-        inside, first = track_inside(mission, result.area.from_lonlat_xy, region)
-        if first is None:
-            continue
-        lon, lat = result.area.to_lonlat(np.array([first[0]]), np.array([first[1]]))
-        raise InfeasiblePlan(
-            f"{stem}: the mission's straight legs leave safe water ({100 * inside:.3f} % "
-            f"inside the {result.summary['shore_margin_m']:g} m margin; first at "
-            f"{lon[0]:.6f},{lat[0]:.6f}); no mission written"
-        )
-
-
-def _with_mission_coverage(
-    result: Any, missions: list[tuple[int, str, Any]], args: argparse.Namespace
-) -> Any:
-    """The plan with every vehicle's mission checked against its share of the passes.
-
-    The check reads the mission items back to metres (``mission.check``) and raises when a
-    vehicle's items miss its share; the fractions go into the summary.
-    """
-    shares = [[result.passes[s.pass_index] for s in tour.steps] for tour in result.tours]
-    mine = [[m for k, _, m in missions if k == v] for v in range(len(result.tours))]
-    area = result.area
-    slack = getattr(args, "arc_tolerance", 0.0)  # chords of a curved pass stray this far
-    found = fleet_share_coverage(
-        shares, mine, area.polygon, result.swath_width_m, area.from_lonlat_xy, slack
-    )
-    summary = dict(result.summary)
-    summary["mission_share_coverage"] = min(c.fraction for c in found)
-    if "per_vehicle" in summary:
-        summary["per_vehicle"] = [
-            entry | {"mission_share_coverage": c.fraction}
-            for entry, c in zip(summary["per_vehicle"], found, strict=True)
-        ]
-    return dataclasses.replace(result, summary=summary)
 
 
 def format_summary(s: dict) -> str:
@@ -369,34 +294,6 @@ def format_summary(s: dict) -> str:
         rows.append(("vehicle needs", f"{need['name']} {need['wanted']}: {need['why']}"))
     width = max(len(k) for k, _ in rows)
     return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)
-
-
-def _refuse_unsafe_path(result: Any) -> None:
-    """A mission whose path leaves its limit is not written: the check must read 100 %.
-
-    The limit is safe water for a boat, the --fence for a plane that has one.
-    """
-    s = result.summary
-    checks = [
-        ("inside_fence_fraction", "first_outside_fence_xy", "the path leaves the fence", ""),
-        (
-            "inside_safe_water_fraction",
-            "first_outside_safe_water_xy",
-            "the boat path leaves safe water",
-            f" the {s.get('shore_margin_m', 0):g} m margin",
-        ),
-    ]
-    for key, where, what, margin in checks:
-        inside = s.get(key, 1.0)
-        if inside >= 1.0:
-            continue
-        x, y = s[where]
-        lon, lat = result.area.to_lonlat(np.array([x]), np.array([y]))
-        raise InfeasiblePlan(
-            f"{what} ({100 * inside:.3f} % inside{margin}; first at {lon[0]:.6f},{lat[0]:.6f}); "
-            "no mission written: try a smaller --turn-radius, or a wider fence or a smaller "
-            "--shore-margin"
-        )
 
 
 def _boat_rows(s: dict) -> list[tuple[str, str]]:

@@ -16,7 +16,6 @@ from collections.abc import Callable, Sequence
 from pathlib import Path as FsPath
 from typing import Any, TextIO
 
-from mission_planner.coverage.types import Path
 from mission_planner.errors import InvalidOption, MissionPlannerError
 from mission_planner.link import BACKENDS, connect
 from mission_planner.link.params import check_parameters, parameter_lines
@@ -29,17 +28,12 @@ from mission_planner.link.types import (
 from mission_planner.mission import (
     END_ACTIONS,
     PROFILES,
-    Mission,
-    ToLonLat,
-    build_mission,
     check_item_limit,
-    get_profile,
     read_mission,
-    split_mission,
     write_mission_file,
 )
 from mission_planner.mission.params import vehicle_parameters
-from mission_planner.mission.split import TransitFn
+from mission_planner.missions import MissionOptions
 
 __all__ = [
     "add_link_commands",
@@ -47,7 +41,7 @@ __all__ = [
     "clear_command",
     "download_command",
     "main",
-    "missions_from_args",
+    "mission_options",
     "upload_command",
 ]
 
@@ -150,45 +144,24 @@ def add_mission_options(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def missions_from_args(
-    path: Path,
-    to_lonlat: ToLonLat,
-    home_lonlat: tuple[float, float],
-    args: argparse.Namespace,
-    *,
-    transit: TransitFn | None = None,
-) -> list[Mission]:
-    """The mission(s) for ``path`` as the options in ``args`` ask: one, or sorties.
-
-    ``transit(from_xy, to_xy) -> (k, 2)`` routes a sortie's way out and back (metres); without
-    it they are straight lines, which suits a plane but may cross land for a boat.
-    """
-    profile = get_profile(
-        args.vehicle,
-        speed_m_s=args.speed,
-        turn_radius_m=getattr(args, "turn_radius", None),
+def mission_options(args: argparse.Namespace) -> MissionOptions:
+    """The mission options in ``args`` (from :func:`add_mission_options`) as the library's
+    value, so the library, not argparse, decides what they mean."""
+    return MissionOptions(
+        vehicle=args.vehicle,
+        max_items=args.max_items,
+        arc_tolerance_m=args.arc_tolerance,
+        camera_trigger_m=args.camera_trigger,
+        pass_markers=getattr(args, "pass_markers", False),
+        split=args.split,
+        max_length_m=args.max_length,
         altitude_m=args.altitude,
+        speed_m_s=args.speed,
         acceptance_radius_m=args.acceptance_radius,
         end=args.end,
+        land_heading_deg=args.land_heading,
+        turn_radius_m=getattr(args, "turn_radius", None),
     )
-    common = {
-        "home_lonlat": home_lonlat,
-        "arc_tolerance_m": args.arc_tolerance,
-        "camera_trigger_m": args.camera_trigger,
-        "max_items": args.max_items,
-        "land_heading_deg": args.land_heading,
-        "pass_markers": getattr(args, "pass_markers", False),
-    }
-    if args.split or args.max_length is not None:
-        return split_mission(
-            path,
-            to_lonlat,
-            profile,
-            max_length_m=args.max_length,
-            transit=transit if transit is not None else "straight",
-            **common,
-        )
-    return [build_mission(path, to_lonlat, profile, **common)]
 
 
 # ------------------------------------------------------------------------ link commands

@@ -16,17 +16,33 @@ per vehicle too, and ``vehicle_parameters``).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from mission_planner.coverage.types import Path
 from mission_planner.errors import UnsafePlan
-from mission_planner.mission import Mission, build_mission, get_profile, split_mission
+from mission_planner.mission import (
+    Mission,
+    ToLonLat,
+    build_mission,
+    get_profile,
+    split_mission,
+)
 from mission_planner.mission.check import LEG_TOLERANCE_M, fleet_share_coverage, track_inside
 from mission_planner.mission.params import vehicle_parameters
+from mission_planner.mission.split import TransitFn
 
-__all__ = ["MissionOptions", "PlannedMission", "PlannedMissions", "plan_missions"]
+__all__ = [
+    "MissionOptions",
+    "PlannedMission",
+    "PlannedMissions",
+    "plan_missions",
+    "refuse_missions_leaving_water",
+    "vehicle_missions",
+]
 
 
 @dataclass(frozen=True)
@@ -71,18 +87,38 @@ class PlannedMissions:
 
 def plan_missions(result: Any, options: MissionOptions) -> PlannedMissions:
     """The missions of ``result`` (a Plan) as ``options`` ask, checked; raises UnsafePlan."""
-    missions = _build(result, options)
-    _refuse_leaving_water(result, missions, options)
+    start = result.tours[0].start
+    lon, lat = result.area.to_lonlat(np.array([start.x_m]), np.array([start.y_m]))
+    home = (float(lon[0]), float(lat[0]))
+    # A boat's (or a fenced plane's) way out and back keeps to its water; a free plane flies
+    # them straight, as its transits may cross land anyway.
+    transit = None if result.transits is None else result.transits.polyline
+    missions = []
+    for v, path in enumerate(result.paths):
+        base = "mission" if len(result.paths) == 1 else f"vehicle-{v + 1}"
+        built = vehicle_missions(path, result.area.to_lonlat, home, options, transit=transit)
+        for k, mission in enumerate(built, start=1):
+            missions.append(PlannedMission(v, base if len(built) == 1 else f"{base}_{k}", mission))
+    refuse_missions_leaving_water(result, missions, options.arc_tolerance_m)
     summary = _with_share_coverage(result, missions, options)
     needs = vehicle_parameters([m.mission for m in missions])
     summary["vehicle_parameters"] = [r.to_dict() for r in needs]
     return PlannedMissions(tuple(missions), summary)
 
 
-def _build(result: Any, options: MissionOptions) -> list[PlannedMission]:
-    """mission[_k] for one vehicle, vehicle-N[_k] for several; a boat's sorties by water."""
-    start = result.tours[0].start
-    lon, lat = result.area.to_lonlat(np.array([start.x_m]), np.array([start.y_m]))
+def vehicle_missions(
+    path: Path,
+    to_lonlat: ToLonLat,
+    home_lonlat: tuple[float, float],
+    options: MissionOptions,
+    *,
+    transit: TransitFn | None = None,
+) -> list[Mission]:
+    """One vehicle's mission for ``path`` (metres), or its sorties, as ``options`` ask.
+
+    ``transit(from_xy, to_xy) -> (k, 2)`` routes a sortie's way out and back; without it they
+    are straight lines, which suits a free plane only (a boat's are checked and refused).
+    """
     profile = get_profile(
         options.vehicle,
         speed_m_s=options.speed_m_s,
@@ -92,37 +128,27 @@ def _build(result: Any, options: MissionOptions) -> list[PlannedMission]:
         end=options.end,
     )
     common: dict[str, Any] = {
-        "home_lonlat": (float(lon[0]), float(lat[0])),
+        "home_lonlat": home_lonlat,
         "arc_tolerance_m": options.arc_tolerance_m,
         "camera_trigger_m": options.camera_trigger_m,
         "max_items": options.max_items,
         "land_heading_deg": options.land_heading_deg,
         "pass_markers": options.pass_markers,
     }
-    # A boat's (or a fenced plane's) way out and back keeps to its water; a free plane flies
-    # them straight, as its transits may cross land anyway.
-    transit = "straight" if result.transits is None else result.transits.polyline
-    out = []
-    for v, path in enumerate(result.paths):
-        base = "mission" if len(result.paths) == 1 else f"vehicle-{v + 1}"
-        if options.split or options.max_length_m is not None:
-            built = split_mission(
-                path,
-                result.area.to_lonlat,
-                profile,
-                max_length_m=options.max_length_m,
-                transit=transit,
-                **common,
-            )
-        else:
-            built = [build_mission(path, result.area.to_lonlat, profile, **common)]
-        for k, mission in enumerate(built, start=1):
-            out.append(PlannedMission(v, base if len(built) == 1 else f"{base}_{k}", mission))
-    return out
+    if options.split or options.max_length_m is not None:
+        return split_mission(
+            path,
+            to_lonlat,
+            profile,
+            max_length_m=options.max_length_m,
+            transit=transit if transit is not None else "straight",
+            **common,
+        )
+    return [build_mission(path, to_lonlat, profile, **common)]
 
 
-def _refuse_leaving_water(
-    result: Any, missions: list[PlannedMission], options: MissionOptions
+def refuse_missions_leaving_water(
+    result: Any, missions: Sequence[PlannedMission], arc_tolerance_m: float
 ) -> None:
     """A boat mission is checked as the autopilot drives it, straight from item to item.
 
@@ -131,7 +157,7 @@ def _refuse_leaving_water(
     """
     if result.summary["vehicle"] != "boat" or result.transits is None:
         return
-    slack = 1.5 * options.arc_tolerance_m + LEG_TOLERANCE_M
+    slack = 1.5 * arc_tolerance_m + LEG_TOLERANCE_M
     region = result.transits.water.safe.buffer(slack)
     for planned in missions:
         inside, first = track_inside(planned.mission, result.area.from_lonlat_xy, region)

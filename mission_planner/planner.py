@@ -43,7 +43,7 @@ from mission_planner.coverage.tour import tour_to_path
 from mission_planner.coverage.trim import Trimmer, check_coverage_target
 from mission_planner.coverage.trim_tour import solve_trimmed
 from mission_planner.coverage.types import FINISHES, Cell, Pass, Path, Tour
-from mission_planner.errors import InfeasiblePlan, InvalidOption
+from mission_planner.errors import InfeasiblePlan, InvalidOption, UnsafePlan
 from mission_planner.fence import fence_figures, fenced_water, load_fence
 from mission_planner.geo import Area, load_area
 from mission_planner.verify import coverage_fraction
@@ -307,6 +307,7 @@ def plan(
         summary |= _boat_figures(area, layout, transits, paths, missed)
         summary["launch_moved_m"] = math.dist(launch_xy, start_xy)
         lap("boat checks")
+    _refuse_unsafe_path(summary, area, fenced=fence_water is not None, boat=layout is not None)
     return Plan(
         area=area,
         swath_width_m=swath_width,
@@ -340,6 +341,40 @@ def _trim_figures(
         "untrimmed_coverage_length_m": float(sum(p.length_m for p in untrimmed)),
         "trim_status": trimmer.status,
     }
+
+
+def _refuse_unsafe_path(summary: dict[str, Any], area: Area, *, fenced: bool, boat: bool) -> None:
+    """A path that leaves its limit is never handed out: the check must read 100 %.
+
+    The limit is safe water for a boat, the fence for a plane that has one. The figures are
+    read strictly: a check that did not run (a renamed key) is an error, not a pass.
+    """
+    checks = []
+    if fenced:
+        checks.append(
+            ("inside_fence_fraction", "first_outside_fence_xy", "the path leaves the fence", "")
+        )
+    if boat:
+        margin = f" the {summary['shore_margin_m']:g} m margin"
+        checks.append(
+            (
+                "inside_safe_water_fraction",
+                "first_outside_safe_water_xy",
+                "the boat path leaves safe water",
+                margin,
+            )
+        )
+    for key, where, what, margin in checks:
+        inside = summary[key]
+        if inside >= 1.0:
+            continue
+        x, y = summary[where]
+        lon, lat = area.to_lonlat(np.array([x]), np.array([y]))
+        raise UnsafePlan(
+            f"{what} ({100 * inside:.3f} % inside{margin}; first at {lon[0]:.6f},{lat[0]:.6f}); "
+            "no mission written: try a smaller --turn-radius, or a wider fence or a smaller "
+            "--shore-margin"
+        )
 
 
 def _check_finish(finish: str, vehicles: int) -> bool:

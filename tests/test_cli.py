@@ -235,9 +235,9 @@ def test_staggered_start_is_reported(tmp_path, capsys):
 
 
 def test_a_vehicle_mission_missing_its_share_writes_nothing(tmp_path, capsys, monkeypatch):
-    import mission_planner.cli as cli
+    import mission_planner.missions as stage
 
-    real = cli.missions_from_args
+    real = stage.vehicle_missions
     calls = []
 
     def lose_the_middle(path, *args, **kwargs):
@@ -251,7 +251,7 @@ def test_a_vehicle_mission_missing_its_share_writes_nothing(tmp_path, capsys, mo
         items = tuple(it.with_seq(k) for k, it in enumerate(kept))
         return [dataclasses.replace(m, items=items)]
 
-    monkeypatch.setattr(cli, "missions_from_args", lose_the_middle)
+    monkeypatch.setattr(stage, "vehicle_missions", lose_the_middle)
     out = tmp_path / "fleet"
     args = ["plan", SAMPLE, *FAST, "--out", str(out), "--vehicles", "2", "--vehicle", "plane"]
     assert main(args) == 2

@@ -24,6 +24,7 @@ from mission_planner.boat.navmesh import NavMesh
 from mission_planner.boat.water import Water, inside_point
 from mission_planner.coverage.dubins import dubins_path, dubins_paths
 from mission_planner.coverage.types import TRANSIT, Path, Pose, Segment
+from mission_planner.errors import UnsafePlan
 
 __all__ = ["CHECK_SPACING_M", "WaterTransits"]
 
@@ -57,9 +58,17 @@ class WaterTransits:
         return self._answer(a, b)[0]
 
     def path(self, a: Pose, b: Pose) -> tuple[Segment, ...]:
-        """The safe transit (the plain Dubins path if none was found: the checks will say)."""
+        """The safe transit; UnsafePlan when there is none (never a plain Dubins path that
+        would cross land: the solver prices such a transit infinite, so a tour only asks for
+        one when no tour avoids it)."""
         length, segments = self._answer(a, b)
-        return segments if math.isfinite(length) else dubins_path(a, b, self.turn_radius_m)
+        if not math.isfinite(length):
+            raise UnsafePlan(
+                f"no transit by water from ({a.x_m:.0f}, {a.y_m:.0f}) to ({b.x_m:.0f}, "
+                f"{b.y_m:.0f}) m in the lake's UTM zone keeps a turning clearance from the "
+                "shore; try a smaller --turn-radius or --shore-margin"
+            )
+        return segments
 
     def polyline(self, p: np.ndarray, q: np.ndarray) -> np.ndarray:
         """A (k, 2) way by water from point ``p`` to ``q``, for what the autopilot drives

@@ -23,7 +23,7 @@ import shapely
 from shapely.geometry import MultiLineString, MultiPolygon, Polygon
 
 from mission_planner.coverage.types import Pass
-from mission_planner.errors import InfeasiblePlan
+from mission_planner.errors import UnsafePlan
 from mission_planner.mission.build import flown_positions
 from mission_planner.mission.types import Mission
 from mission_planner.verify import lines_covered, pass_lines
@@ -53,7 +53,7 @@ _LEG_SAMPLES = 9
 MIN_SHARE_COVERAGE = 0.999
 
 
-class MissionMissesShare(InfeasiblePlan):
+class MissionMissesShare(UnsafePlan):
     """A vehicle's mission items do not drive over the passes it was given."""
 
 

@@ -114,3 +114,20 @@ def test_split_route_cuts_into_equal_pieces_that_join():
     assert len(pieces) == round(Path(route).length_m / 100)
     assert max(lengths) - min(lengths) < 1e-6
     check_path(Path(tuple(s for p in pieces for s in p)), 15.0, tol_m=1e-9)
+
+
+def test_a_transit_with_no_way_by_water_is_an_error_not_a_straight_dubins_path():
+    from mission_planner.boat.transits import WaterTransits
+    from mission_planner.coverage.types import Pose
+    from mission_planner.errors import UnsafePlan
+
+    # two basins joined by a channel 8 m wide: a 5 m margin closes it
+    lake = shapely.union_all([box(0, 0, 400, 400), box(400, 196, 600, 204), box(600, 0, 1000, 400)])
+    water = make_water(lake, 5.0, 8.0, 40.0, (10.0, 200.0))
+    transits = WaterTransits(water, 8.0)
+    here, beyond = Pose(100.0, 200.0, 0.0), Pose(800.0, 200.0, 0.0)
+    assert math.isinf(transits.length(here, beyond))
+    with pytest.raises(
+        UnsafePlan, match="no transit by water from \\(100, 200\\) to \\(800, 200\\)"
+    ):
+        transits.path(here, beyond)

@@ -7,18 +7,22 @@ routed by water: 115 m over land in the README's own command).
 
 from __future__ import annotations
 
-import argparse
-
 import numpy as np
 import pytest
 from shapely.geometry import LineString
 
-from mission_planner.cli import _refuse_missions_leaving_water, main
-from mission_planner.errors import InfeasiblePlan
+from mission_planner.cli import main
+from mission_planner.errors import UnsafePlan
 from mission_planner.geo import load_area
 from mission_planner.mission import get_profile, read_mission
 from mission_planner.mission.check import mission_track_xy, track_inside
 from mission_planner.mission.split import split_mission
+from mission_planner.missions import (
+    MissionOptions,
+    PlannedMission,
+    plan_missions,
+    refuse_missions_leaving_water,
+)
 from mission_planner.planner import plan
 from tests.conftest import GEODATA
 
@@ -51,7 +55,6 @@ def test_cli_sorties_stay_in_safe_water(tmp_path):
 
 def test_straight_sortie_legs_would_cross_an_island_and_are_refused(boat_plan):
     profile = get_profile("boat", turn_radius_m=25.0)
-    args = argparse.Namespace(arc_tolerance=0.3)
     straight = split_mission(
         boat_plan.path,
         boat_plan.area.to_lonlat,
@@ -72,13 +75,28 @@ def test_straight_sortie_legs_would_cross_an_island_and_are_refused(boat_plan):
         for m in straight
     ]
     assert max(over_land) > 10.0  # the test means something: a straight way crosses land
-    with pytest.raises(InfeasiblePlan, match="straight legs leave safe water"):
-        _refuse_missions_leaving_water(
-            boat_plan, [(0, f"mission_{k}", m) for k, m in enumerate(straight, 1)], args
+    with pytest.raises(UnsafePlan, match="straight legs leave safe water"):
+        refuse_missions_leaving_water(
+            boat_plan,
+            [PlannedMission(0, f"mission_{k}", m) for k, m in enumerate(straight, 1)],
+            0.3,
         )
-    _refuse_missions_leaving_water(
-        boat_plan, [(0, f"mission_{k}", m) for k, m in enumerate(by_water, 1)], args
+    refuse_missions_leaving_water(
+        boat_plan, [PlannedMission(0, f"mission_{k}", m) for k, m in enumerate(by_water, 1)], 0.3
     )
+
+
+def test_the_library_routes_a_boats_sorties_by_water_whatever_the_caller(boat_plan):
+    """plan() -> plan_missions(): no option turns the ways out and back straight."""
+    produced = plan_missions(boat_plan, MissionOptions(turn_radius_m=25.0, split=True))
+    assert len(produced.missions) >= 2
+    area = boat_plan.area
+    safe = area.polygon.buffer(-5.0).buffer(0.5)
+    for planned in produced.missions:
+        inside, first = track_inside(planned.mission, area.from_lonlat_xy, safe)
+        assert inside == 1.0 and first is None, planned.stem
+    assert produced.summary["mission_share_coverage"] >= 0.999
+    assert produced.summary["vehicle_parameters"][0]["name"] == "WP_RADIUS"
 
 
 def test_a_boat_finishing_anywhere_stays_in_the_water_and_ends_at_its_last_pass():

@@ -6,9 +6,10 @@ import argparse
 
 import pytest
 
-from mission_planner.cli_link import add_mission_options, missions_from_args
+from mission_planner.cli_link import add_mission_options, mission_options
 from mission_planner.errors import InvalidOption, TooManyItems
 from mission_planner.mission import MavCmd
+from mission_planner.missions import vehicle_missions
 from mission_planner.testing.survey import LocalProjection, lawnmower_path
 
 PROJ = LocalProjection()
@@ -28,9 +29,9 @@ def test_options_build_one_mission_or_sorties():
         ["--vehicle", "boat", "--camera-trigger", "10", "--max-items", "150"]
     )
     with pytest.raises(TooManyItems, match="--split"):
-        missions_from_args(path, PROJ.to_lonlat, PROJ.origin, args)
+        vehicle_missions(path, PROJ.to_lonlat, PROJ.origin, mission_options(args))
     args = _parser().parse_args(["--camera-trigger", "10", "--max-items", "150", "--split"])
-    sorties = missions_from_args(path, PROJ.to_lonlat, PROJ.origin, args)
+    sorties = vehicle_missions(path, PROJ.to_lonlat, PROJ.origin, mission_options(args))
     assert len(sorties) > 1 and all(len(m.items) <= 150 for m in sorties)
     assert sum(it.command == MavCmd.DO_SET_CAM_TRIGG_DIST for m in sorties for it in m.items) >= 60
 
@@ -50,9 +51,9 @@ def test_plane_options_reach_the_items():
             "60",
         ]
     )
-    (m,) = missions_from_args(lawnmower_path(2), PROJ.to_lonlat, PROJ.origin, args)
+    (m,) = vehicle_missions(lawnmower_path(2), PROJ.to_lonlat, PROJ.origin, mission_options(args))
     assert m.items[1].command == MavCmd.NAV_TAKEOFF and m.items[1].z == 80.0
     assert m.items[2].param2 == 22.0 and m.items[-1].command == MavCmd.NAV_RETURN_TO_LAUNCH
     bad = _parser().parse_args(["--vehicle", "boat", "--end", "land"])
     with pytest.raises(InvalidOption, match="end action 'land'"):
-        missions_from_args(lawnmower_path(1), PROJ.to_lonlat, PROJ.origin, bad)
+        vehicle_missions(lawnmower_path(1), PROJ.to_lonlat, PROJ.origin, mission_options(bad))
