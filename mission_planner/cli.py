@@ -87,6 +87,15 @@ def _add_plan_command(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--seed", type=int, default=0, help="solver seed (default 0)")
     p.add_argument(
+        "--iterations",
+        type=int,
+        default=None,
+        metavar="N",
+        help="bound every solve by N iterations (native perturbations, OR-Tools solutions) "
+        "instead of time: with --seed, the same plan on any machine (--time-limit still caps "
+        "each solve)",
+    )
+    p.add_argument(
         "--speed",
         type=float,
         default=None,
@@ -187,6 +196,7 @@ def _run_plan(args: argparse.Namespace) -> int:
         graph=args.graph,
         time_limit_s=args.time_limit,
         seed=args.seed,
+        iterations=args.iterations,
         speed_m_s=speed,
         vehicles=args.vehicles,
         clustering=args.clustering,

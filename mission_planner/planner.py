@@ -119,6 +119,7 @@ def plan(
     stagger_s: float = 0.0,
     fence: str | FilePath | dict[str, Any] | None = None,
     finish: str = "start",
+    iterations: int | None = None,
 ) -> Plan:
     """Plan the shortest Dubins coverage tour of a lake (all lengths in metres).
 
@@ -139,6 +140,10 @@ def plan(
 
     ``finish`` "start" closes the tour at the start point; "anywhere" ends it where its last
     pass ends (one vehicle): the way home is then the mission's end action, not the plan's.
+
+    ``iterations`` bounds every solve by work rather than time (native perturbations, OR-Tools
+    solutions): with a ``seed``, the same plan on any machine, while ``time_limit_s`` only
+    caps each solve.
     """
     timings: dict[str, float] = {}
     clock = time.perf_counter()
@@ -152,6 +157,8 @@ def plan(
             progress(stage, 1.0)
 
     _check_parameters(swath_width, turn_radius, time_limit_s, speed_m_s, vehicles)
+    if iterations is not None and iterations < 0:
+        raise InvalidOption(f"--iterations must be >= 0, got {iterations}")
     _check_vehicle_options(vehicle, turn_radius, fence, graph, vehicles)
     coverage_target = check_coverage_target(coverage_target)
     stagger_delays(vehicles, stagger_s)  # a bad --stagger-s fails before any work
@@ -222,6 +229,7 @@ def plan(
             "progress": solver_progress,
             "dense_max_passes": dense_max_passes,
             "closed": closed,
+            "iterations": iterations,
         }
         path = None
         if trimmer is not None and free_plane:
@@ -257,6 +265,7 @@ def plan(
             time_limit_s=time_limit_s,
             seed=seed,
             dense_max_passes=dense_max_passes,
+            iterations=iterations,
         )
         tours = tuple(v.tour for v in fleet.vehicles)
         paths = tuple(v.path for v in fleet.vehicles)
@@ -292,6 +301,7 @@ def plan(
         **_trim_figures(untrimmed, passes, trimmer),
         "graph": graph,
         "finish": finish,
+        "iterations": iterations,
         **solve_figures,
         "vehicles": len(paths),
         "makespan_m": longest,

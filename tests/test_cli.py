@@ -259,3 +259,30 @@ def test_a_vehicle_mission_missing_its_share_writes_nothing(tmp_path, capsys, mo
     assert "vehicle 2" in err and "mission items cover only" in err
     assert len(err.strip().splitlines()) == 1
     assert not out.exists()
+
+
+def _without_timings(value):
+    if isinstance(value, dict):
+        return {
+            k: _without_timings(v)
+            for k, v in value.items()
+            if "time_s" not in k and k not in ("timings_s", "solve_time_s")
+        }
+    if isinstance(value, list):
+        return [_without_timings(v) for v in value]
+    return value
+
+
+@pytest.mark.parametrize("vehicle", ["plane", "boat"])
+def test_a_seed_and_iterations_give_the_same_plan_twice(tmp_path, vehicle):
+    """Bounded by work, not time: the same plan.json (timings apart) and mission files."""
+    args = ["plan", SAMPLE, "--swath-width", "60", "--turn-radius", "25", "--quiet"]
+    args += ["--vehicle", vehicle, "--iterations", "200", "--time-limit", "60", "--split"]
+    docs, missions = [], []
+    for run in ("a", "b"):
+        out = tmp_path / run
+        assert main([*args, "--out", str(out)]) == 0
+        docs.append(_without_timings(json.loads((out / "plan.json").read_text())))
+        missions.append([p.read_bytes() for p in sorted(out.glob("mission*.plan"))])
+    assert docs[0] == docs[1] and docs[0]["summary"]["iterations"] == 200
+    assert missions[0] == missions[1] and len(missions[0]) >= 1

@@ -71,14 +71,18 @@ def split_passes(passes: list[Pass], max_part: int) -> list[np.ndarray]:
 
 
 def _order_parts(
-    centroids: np.ndarray, start_xy: tuple[float, float], solver: str, seed: int
+    centroids: np.ndarray,
+    start_xy: tuple[float, float],
+    solver: str,
+    seed: int,
+    iterations: int | None = None,
 ) -> list[int]:
     """Visiting order of the parts: a TSP over their centroids from the start point."""
     pts = np.vstack([np.asarray(start_xy)[None, :], centroids])
     weights = np.linalg.norm(pts[:, None, :] - pts[None, :, :], axis=2)
     np.fill_diagonal(weights, np.inf)
     problem = GtspProblem(weights, tuple(np.array([i]) for i in range(len(pts))))
-    tour = solve(problem, solver, time_limit_s=1.0, seed=seed).tour
+    tour = solve(problem, solver, time_limit_s=1.0, seed=seed, iterations=iterations).tour
     return [int(v) - 1 for v in tour[1:]]
 
 
@@ -95,6 +99,7 @@ def solve_in_parts(
     progress: ProgressCallback | None = None,
     transits: TransitModel | None = None,
     closed: bool = True,
+    iterations: int | None = None,
 ) -> tuple[tuple[TourStep, ...], float]:
     """Tour steps over all passes, solved part by part, and the solve time in seconds.
 
@@ -107,7 +112,7 @@ def solve_in_parts(
     parts = split_passes(passes, max_part)
     mids = _midpoints(passes)
     centroids = np.array([mids[part].mean(axis=0) for part in parts])
-    order = _order_parts(centroids, start_xy, solver, seed)
+    order = _order_parts(centroids, start_xy, solver, seed, iterations)
     steps: list[TourStep] = []
     here: tuple[float, float] | Pose = start_xy
     done = 0
@@ -121,7 +126,7 @@ def solve_in_parts(
             problem = reduce(problem, graph)
         share = max(time_limit_s * len(part) / len(passes), 0.5)
         if transits is None:
-            solution = solve(problem, solver, time_limit_s=share, seed=seed)
+            solution = solve(problem, solver, time_limit_s=share, seed=seed, iterations=iterations)
         else:
             solution, _ = solve_lazily(
                 problem,
@@ -129,7 +134,9 @@ def solve_in_parts(
                 here,
                 end,
                 transits,
-                lambda p, t, warm: solve(p, solver, time_limit_s=t, seed=seed, initial=warm),
+                lambda p, t, warm: solve(
+                    p, solver, time_limit_s=t, seed=seed, initial=warm, iterations=iterations
+                ),
                 share,
                 price_returns=last and closed,
                 warm=solver in WARM_STARTS,

@@ -70,6 +70,7 @@ def solve_tour(
     closed: bool = True,
     initial: tuple[TourStep, ...] | None = None,
     weights: WeightCache | None = None,
+    iterations: int | None = None,
 ) -> SolvedTour:
     """The shortest tour the solver finds from ``start_xy`` over every pass and back (or, not
     ``closed``, ending wherever its last pass ends).
@@ -78,6 +79,7 @@ def solve_tour(
     :mod:`.lazy`) until the tour uses only real transit lengths. ``initial`` (steps over
     these passes) is a tour a warm-starting solver begins from, on the whole lake (not in
     parts). ``weights`` carries the dense Dubins matrix from one call to the next.
+    ``iterations`` bounds every solve by work (see :func:`.solvers.solve`).
 
     ``tour.lower_bound_m`` is the larger of the solver's own bound (when it has one) and the
     geometric bound of ``transit_lower_bound``: both are valid for the complete graph, so also
@@ -99,6 +101,7 @@ def solve_tour(
             transits=transits,
             max_part=min(PART_MAX_PASSES, dense_max_passes),  # no part above the dense limit
             closed=closed,
+            iterations=iterations,
         )
         drive = None if transits is None else transits.path
         path = tour_to_path(Tour(start, steps, 0.0, closed=closed), passes, turn_radius_m, drive)
@@ -109,7 +112,15 @@ def solve_tour(
         problem = reduce(problem, graph)
 
     def solve_once(p: GtspProblem, seconds: float, warm: np.ndarray | None) -> GtspSolution:
-        return solve(p, solver, time_limit_s=seconds, seed=seed, progress=progress, initial=warm)
+        return solve(
+            p,
+            solver,
+            time_limit_s=seconds,
+            seed=seed,
+            progress=progress,
+            initial=warm,
+            iterations=iterations,
+        )
 
     warm = None if initial is None else vertices_from_steps(initial)
     lazy = None

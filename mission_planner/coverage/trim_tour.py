@@ -72,6 +72,7 @@ def solve_trimmed(
     progress: ProgressCallback | None,
     dense_max_passes: int,
     closed: bool,
+    iterations: int | None = None,
 ) -> TrimmedTour:
     """The shortest path found: a tour over the first trim, then, while one gets shorter, the
     best tour over each tour-aware trim (the last tour carried over, or a fresh solve)."""
@@ -93,6 +94,7 @@ def solve_trimmed(
             closed=closed,
             initial=None if initial is None else initial.solved.tour.steps,
             weights=weights,
+            iterations=iterations,
         )
         return _Candidate(passes, kept, solved, _length(solved.tour, passes), rounds)
 

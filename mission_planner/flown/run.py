@@ -22,7 +22,6 @@ from mission_planner.mission import Mission, read_mission
 __all__ = ["FLOWN_VEHICLES", "FlownInputs", "finish_flight", "load_inputs", "reserve_outputs"]
 
 
-
 @dataclass(frozen=True)
 class FlownInputs:
     """A mission ready to fly and judge: the lake in metres, the mission, its passes."""

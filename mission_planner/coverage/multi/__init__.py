@@ -64,7 +64,6 @@ __all__ = [
 ]
 
 
-
 def plan_vehicles(
     method: str,
     passes: list[Pass],
@@ -77,6 +76,7 @@ def plan_vehicles(
     seed: int = 0,
     executor: Executor | None = None,
     dense_max_passes: int = DENSE_MAX_PASSES,
+    iterations: int | None = None,
 ) -> MultiPlan:
     """Route (``"route"``) or area (``"area"``) clustering of ``passes`` over ``vehicles``.
 
@@ -88,6 +88,7 @@ def plan_vehicles(
         "seed": seed,
         "executor": executor,
         "dense_max_passes": dense_max_passes,
+        "iterations": iterations,
     }
     if method == "route":
         return route_clustering(passes, start_xy, turn_radius_m, vehicles, **common)

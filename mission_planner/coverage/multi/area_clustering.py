@@ -157,6 +157,7 @@ def area_clustering(
     executor: Executor | None = None,
     ordering: Ordering = "sweep",
     dense_max_passes: int = DENSE_MAX_PASSES,
+    iterations: int | None = None,
 ) -> MultiPlan:
     """Plan ``vehicles`` routes from ``start_xy``: groups first, then one GTSP per group.
 
@@ -180,6 +181,7 @@ def area_clustering(
             seed=seed + k,
             passes=tuple(passes[i] for i in g),
             dense_max_passes=dense_max_passes,
+            iterations=iterations,
         )
         for k, g in enumerate(groups)
     ]

@@ -56,6 +56,7 @@ def route_clustering(
     tour: Tour | None = None,
     reoptimise: bool = True,
     dense_max_passes: int = DENSE_MAX_PASSES,
+    iterations: int | None = None,
 ) -> MultiPlan:
     """Plan ``vehicles`` routes from ``start_xy`` by cutting one tour over all ``passes``.
 
@@ -83,7 +84,16 @@ def route_clustering(
             f"the given problem has {problem.n_vertices} vertices, but {n} passes need {2 * n + 1}"
         )
     order, base_mode = _base_order(
-        passes, start_xy, turn_radius_m, problem, tour, solver, time_limit_s, seed, dense_max_passes
+        passes,
+        start_xy,
+        turn_radius_m,
+        problem,
+        tour,
+        solver,
+        time_limit_s,
+        seed,
+        dense_max_passes,
+        iterations,
     )
     lap("solve")
     if sorted(order.tolist()) != list(range(n)):
@@ -114,6 +124,7 @@ def route_clustering(
             seed,
             executor,
             dense_max_passes,
+            iterations,
         )
         lap("reoptimise")
     plans = tuple(
@@ -141,12 +152,15 @@ def _base_order(
     time_limit_s: float,
     seed: int,
     dense_max_passes: int,
+    iterations: int | None,
 ) -> tuple[np.ndarray, str]:
     """The single tour's pass order, and how it was found ("given", "dense" or "parts")."""
     if tour is not None:
         return np.array([s.pass_index for s in tour.steps], dtype=np.int64), "given"
     if problem is not None:
-        solution = solve(problem, solver, time_limit_s=time_limit_s, seed=seed)
+        solution = solve(
+            problem, solver, time_limit_s=time_limit_s, seed=seed, iterations=iterations
+        )
         return (np.asarray(solution.tour[1:], dtype=np.int64) - 1) // 2, "dense"
     solved = solve_tour(
         passes,
@@ -156,6 +170,7 @@ def _base_order(
         time_limit_s=time_limit_s,
         seed=seed,
         dense_max_passes=dense_max_passes,
+        iterations=iterations,
     )
     return np.array([s.pass_index for s in solved.tour.steps], dtype=np.int64), solved.mode
 
@@ -170,6 +185,7 @@ def _reoptimise(
     seed: int,
     executor: Executor | None,
     dense_max_passes: int,
+    iterations: int | None = None,
 ) -> tuple[list[GroupRoute], tuple[str, ...]]:
     """Each piece with two or more passes solved again on its own; the shorter route wins.
 
@@ -188,6 +204,7 @@ def _reoptimise(
             seed=seed + 1 + k,
             passes=tuple(passes[i] for i in routes[k].pass_ids),
             dense_max_passes=dense_max_passes,
+            iterations=iterations,
         )
         for k in todo
     ]

@@ -154,6 +154,7 @@ class GroupJob:
     seed: int
     passes: tuple[Pass, ...]
     dense_max_passes: int = DENSE_MAX_PASSES
+    iterations: int | None = None
 
 
 @dataclass(frozen=True)
@@ -186,6 +187,7 @@ def solve_group(job: GroupJob) -> GroupRoute:
             time_limit_s=job.time_limit_s,
             seed=job.seed,
             dense_max_passes=job.dense_max_passes,
+            iterations=job.iterations,
         )
         local = [s.pass_index for s in solved.tour.steps]
         status, mode, solve_s = solved.tour.status, solved.mode, solved.solve_time_s

@@ -41,6 +41,8 @@ SOLVERS: dict[str, str] = {
 }
 #: Solvers that start from a given tour when asked (the others start from their own).
 WARM_STARTS = frozenset({"native"})
+#: How each solver takes an iteration bound (exact has none: a proof or its time limit).
+_ITERATION_ARG = {"native": "max_iterations", "ortools": "solution_limit"}
 
 
 def solve(
@@ -51,11 +53,15 @@ def solve(
     seed: int = 0,
     progress: ProgressCallback | None = None,
     initial: np.ndarray | None = None,
+    iterations: int | None = None,
 ) -> GtspSolution:
     """Solve ``problem`` with the solver registered under ``method``.
 
     ``initial`` (vertex ids in visiting order, e.g. an earlier solution's ``tour``) is where a
-    solver in ``WARM_STARTS`` starts its search; the others ignore it.
+    solver in ``WARM_STARTS`` starts its search; the others ignore it. ``iterations`` bounds
+    the search by work instead of time, so a seed gives the same tour on any machine: the
+    native solver's perturbations, OR-Tools' solution limit; CP-SAT (exact) stops at a proof
+    or its time limit. The time limit still caps it.
     """
     try:
         module = SOLVERS[method]
@@ -65,6 +71,12 @@ def solve(
         ) from None
     if time_limit_s <= 0:
         raise InvalidOption(f"time limit must be > 0 s, got {time_limit_s}")
-    warm = {"initial": initial} if initial is not None and method in WARM_STARTS else {}
+    if iterations is not None and iterations < 0:
+        raise InvalidOption(f"--iterations must be >= 0, got {iterations}")
+    extra: dict[str, object] = {}
+    if initial is not None and method in WARM_STARTS:
+        extra["initial"] = initial
+    if iterations is not None and method in _ITERATION_ARG:
+        extra[_ITERATION_ARG[method]] = iterations
     solver: Solver = import_module(module).solve
-    return solver(problem, time_limit_s=time_limit_s, seed=seed, progress=progress, **warm)
+    return solver(problem, time_limit_s=time_limit_s, seed=seed, progress=progress, **extra)

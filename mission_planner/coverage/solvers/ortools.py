@@ -28,11 +28,13 @@ def solve(
     time_limit_s: float = 10.0,
     seed: int = 0,
     progress: ProgressCallback | None = None,
+    solution_limit: int | None = None,
 ) -> GtspSolution:
     """Best tour found by guided local search within ``time_limit_s``.
 
     ``seed`` is accepted for the common signature; routing search is deterministic for a given
-    model, but a time limit makes the result depend on machine speed.
+    model, but a time limit makes the result depend on machine speed: ``solution_limit`` stops
+    each search after that many solutions instead (the time limit still caps it).
 
     Routing needs one depot node, so the tour is anchored at a vertex of the smallest cluster;
     when that cluster has several vertices, each is tried as the anchor with a share of the time.
@@ -53,7 +55,9 @@ def solve(
                 elapsed = time.perf_counter() - t0
                 progress(done + min(elapsed / share, 1.0) / len(anchors), None)
 
-        tour = _solve_anchored(problem, anchor, anchor_cluster, max(share, 0.05), report)
+        tour = _solve_anchored(
+            problem, anchor, anchor_cluster, max(share, 0.05), report, solution_limit
+        )
         if tour is None:
             continue
         cost = tour_cost(problem.weights, tour)
@@ -82,6 +86,7 @@ def _solve_anchored(
     anchor_cluster: int,
     time_limit_s: float,
     on_solution: Callable[[], None] | None,
+    solution_limit: int | None = None,
 ) -> np.ndarray | None:
     w = problem.weights
     n = problem.n_vertices
@@ -120,6 +125,8 @@ def _solve_anchored(
     )
     params.time_limit.FromMilliseconds(max(50, int(time_limit_s * 1000)))
     params.log_search = False
+    if solution_limit is not None:
+        params.solution_limit = max(1, solution_limit)
     if on_solution is not None:
         routing.AddAtSolutionCallback(on_solution)
     solution = routing.SolveWithParameters(params)
