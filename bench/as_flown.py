@@ -5,7 +5,7 @@
 
 Every lake is planned once as a boat plan (native solver, ``vehicle="boat"``: safe water, 5 m
 margin, shoreline passes) and its mission (passes marked) is flown by the simulated ArduRover
-boat (mission_planner.testing.sim_vehicle: ArduRover's S-curve target and position
+boat (mission_planner.sim.vehicle: ArduRover's S-curve target and position
 controller, WP_RADIUS, turn rate <= speed / radius), then judged by
 mission_planner.flown.flown_report, the report
 ``simulate`` prints. Per lake:
@@ -62,7 +62,7 @@ def run_lake(name: str, path: str, swath: float, radius: float, limit: float) ->
     from mission_planner.flown import flown_report, mission_geometry
     from mission_planner.mission import MavCmd, build_mission, get_profile
     from mission_planner.planner import plan
-    from mission_planner.testing.sim_vehicle import SimParams, simulate
+    from mission_planner.sim.vehicle import SimParams, simulate
 
     plans: dict[tuple[str, float], tuple[Any, float]] = {}
 

@@ -57,8 +57,8 @@ MIN_LIMIT_S = 0.2
 def run(
     lake: str, swath: float, radius: float, solver: str, limit: float, target: float, finish: str
 ) -> dict:
+    from mission_planner.coverage.verify import path_lines
     from mission_planner.planner import plan
-    from mission_planner.verify import path_lines
 
     t0 = time.perf_counter()
     result = plan(

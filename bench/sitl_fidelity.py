@@ -25,8 +25,8 @@ from _common import ROOT, print_table, write_results
 from mission_planner.flown import flown_report, mission_geometry
 from mission_planner.geo import load_area
 from mission_planner.mission import read_mission
+from mission_planner.sim.vehicle import SimParams, simulate
 from mission_planner.testing.recorded_track import pass_cross_track_m, read_recorded_track
-from mission_planner.testing.sim_vehicle import SimParams, simulate
 from mission_planner.testing.survey import LocalProjection
 
 RECORDS = ROOT.parent / "shared" / "sitl_records"

@@ -26,7 +26,7 @@ from pathlib import Path
 from mission_planner.errors import MissionPlannerError
 from mission_planner.link import ProtocolTiming, connect
 from mission_planner.mission import Mission, MissionItem, build_mission, get_profile, home_item
-from mission_planner.testing.mock_autopilot import Faults, MockAutopilot, MockTiming
+from mission_planner.sim.mock_autopilot import Faults, MockAutopilot, MockTiming
 from mission_planner.testing.survey import LocalProjection, lawnmower_path
 
 PROJ = LocalProjection()

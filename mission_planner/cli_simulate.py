@@ -1,7 +1,7 @@
 """The ``simulate`` subcommand: fly a mission file with the simulated vehicle, report as flown.
 
 No MAVLink: the mission is read from its file (.plan, .waypoints, .geojson), flown by
-``testing.sim_vehicle`` over the lake's UTM frame, and judged by ``flown.flown_report``, the
+``sim.vehicle`` over the lake's UTM frame, and judged by ``flown.flown_report``, the
 same report ``sitl_scripts/fly_mission.py`` prints for ArduPilot SITL. Exit 0 when the flight
 ran to the end of the mission, 1 when it did not (time limit), 2 on bad input.
 """
@@ -130,7 +130,7 @@ def add_simulate_command(sub: argparse._SubParsersAction) -> None:
 def run_simulate(args: argparse.Namespace) -> int:
     """Fly, print the report, write the files; 0 if the mission ran to its end, 1 if not."""
     from mission_planner.flown.run import finish_flight, load_inputs, reserve_outputs
-    from mission_planner.testing.sim_vehicle import SimParams, simulate
+    from mission_planner.sim.vehicle import SimParams, simulate
 
     outputs = reserve_outputs(args.out, args.overwrite)
     inputs = load_inputs(args.mission, args.lake, args.swath_width, args.vehicle)

@@ -20,13 +20,13 @@ from shapely.ops import nearest_points
 
 from mission_planner.boat import BoatLayout, WaterTransits
 from mission_planner.boat import layout_boat as boat_layout
+from mission_planner.boat.fence import fenced_water, load_fence
 from mission_planner.boat.water import Water, inside_point
 from mission_planner.coverage.decomposition import cells_as_polygons, decompose
 from mission_planner.coverage.dubins import dubins_lengths
 from mission_planner.coverage.passes import covering_spans, make_passes
 from mission_planner.coverage.types import Cell, Pass
 from mission_planner.errors import InfeasiblePlan, InvalidOption
-from mission_planner.fence import fenced_water, load_fence
 from mission_planner.geo import Area
 from mission_planner.request import PlanRequest
 

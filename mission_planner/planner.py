@@ -26,14 +26,15 @@ import numpy as np
 import shapely
 
 from mission_planner.boat import BoatLayout, WaterTransits, boat_checks
+from mission_planner.boat.fence import fence_figures
 from mission_planner.coverage.multi import MultiPlan, min_separation, plan_vehicles, stagger_delays
 from mission_planner.coverage.solve_tour import solve_tour
 from mission_planner.coverage.tour import tour_to_path
 from mission_planner.coverage.trim import Trimmer
 from mission_planner.coverage.trim_tour import solve_trimmed
 from mission_planner.coverage.types import Cell, Pass, Path, Tour
+from mission_planner.coverage.verify import coverage_fraction
 from mission_planner.errors import InfeasiblePlan, InvalidOption, UnsafePlan
-from mission_planner.fence import fence_figures
 from mission_planner.geo import Area, load_area
 from mission_planner.layout import (
     Layout,
@@ -47,7 +48,6 @@ from mission_planner.layout import (
     sweep_angle,
 )
 from mission_planner.request import PlanRequest
-from mission_planner.verify import coverage_fraction
 
 __all__ = [
     "Plan",

@@ -9,7 +9,7 @@
 With ``--sitl`` it starts the binary at the mission's home (facing its first leg), with the
 model's default parameters from the ArduPilot tree it was built in, and stays alive while SITL
 runs; with ``--connection`` (udpin:/udpout:/tcp:) it flies whatever answers there, e.g. the
-project's mock: ``python -m mission_planner.testing.mock_autopilot --fly --home LAT,LON,0``.
+project's mock: ``python -m mission_planner.sim.mock_autopilot --fly --home LAT,LON,0``.
 Once the vehicle has finished initialising, the mission is uploaded and verified with the
 project's uploader, the parameters it relies on are read (a plane with DO_LAND_START needs
 RTL_AUTOLAND 1 or 2; ``--set-params`` sets it), the vehicle is put in AUTO (retried until
@@ -31,8 +31,8 @@ from pathlib import Path
 
 from mission_planner.cli_simulate import add_flown_options
 from mission_planner.errors import LinkError, MissionPlannerError
+from mission_planner.flown.fly import default_time_limit_s, position_rate_hz, upload_and_fly
 from mission_planner.flown.run import finish_flight, load_inputs, reserve_outputs
-from mission_planner.link.fly import default_time_limit_s, position_rate_hz, upload_and_fly
 from mission_planner.link.sitl import (
     EXIT_NO_SITL,
     HOW_TO_GET_SITL,

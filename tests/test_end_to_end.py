@@ -9,7 +9,7 @@ import pytest
 from mission_planner.cli import main
 from mission_planner.link import VehicleInfo, compare_items
 from mission_planner.mission import MavCmd, read_mission
-from mission_planner.testing.mock_autopilot import Faults, MockAutopilot
+from mission_planner.sim.mock_autopilot import Faults, MockAutopilot
 from tests.conftest import GEODATA
 from tests.link.link_support import FAST_CLI, FAST_MOCK
 

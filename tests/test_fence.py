@@ -9,9 +9,9 @@ import pytest
 import shapely
 from shapely.geometry import box
 
+from mission_planner.boat.fence import load_fence
 from mission_planner.cli import main
 from mission_planner.errors import InfeasiblePlan, InvalidOption
-from mission_planner.fence import load_fence
 from mission_planner.planner import plan
 from tests.boat.lakes import area_from_metres, geojson_from_metres
 

@@ -7,7 +7,7 @@ import json
 import subprocess
 import sys
 
-from mission_planner.testing.mock_autopilot import MockAutopilot
+from mission_planner.sim.mock_autopilot import MockAutopilot
 from tests.conftest import ROOT
 from tests.link.link_support import FAST_CLI, FAST_MOCK
 

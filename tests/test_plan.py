@@ -8,6 +8,7 @@ import math
 import pytest
 
 from mission_planner import InvalidGeometry, InvalidOption
+from mission_planner.coverage.verify import coverage_fraction
 from mission_planner.geo import load_area
 from mission_planner.planner import angle_cost_estimate, choose_sweep_angle, plan
 from mission_planner.testing.checks import (
@@ -15,7 +16,6 @@ from mission_planner.testing.checks import (
     check_path_drives_passes,
     check_tour_visits_every_pass,
 )
-from mission_planner.verify import coverage_fraction
 from tests.conftest import GEODATA, shared_lake
 
 

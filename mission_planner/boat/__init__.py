@@ -28,8 +28,8 @@ from mission_planner.boat.water import UnreachableWater, Water, make_water
 from mission_planner.coverage.decomposition import MonotoneCell, decompose
 from mission_planner.coverage.passes import make_passes
 from mission_planner.coverage.types import Pass, Path
+from mission_planner.coverage.verify import pass_lines
 from mission_planner.defaults import DEFAULT_SHORE_MARGIN_M
-from mission_planner.verify import pass_lines
 
 __all__ = [
     "DEFAULT_SHORE_MARGIN_M",

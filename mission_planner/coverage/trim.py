@@ -49,8 +49,8 @@ from mission_planner.coverage.dubins import dubins_lengths
 from mission_planner.coverage.graph import arrival_pose, departure_pose
 from mission_planner.coverage.tour import leg_lengths, transit_legs
 from mission_planner.coverage.types import Pass, Path, Pose, Tour
+from mission_planner.coverage.verify import lines_coverage, pass_lines, path_lines
 from mission_planner.errors import InvalidOption
-from mission_planner.verify import lines_coverage, pass_lines, path_lines
 
 __all__ = [
     "GRID_FRACTION",

@@ -623,7 +623,7 @@ class PymavlinkClient:
             f"({tries} tries, {timing.retry_s:g} s apart)"
         )
 
-    # ------------------------------------------------------------------ flying (link/fly.py)
+    # ------------------------------------------------------------------ flying (flown/fly.py)
 
     def command(
         self, command: int, params: Sequence[float] = (), *, timeout_s: float | None = None

@@ -6,7 +6,8 @@ between two consecutive places is a coverage leg when it runs along the vehicle'
 ends within ``LEG_TOLERANCE_M`` of them (the degree grid and the projection round trip move a
 point about a centimetre), points between them within that plus the arc tolerance. The share
 is the lake within half a swath of the vehicle's passes; what the mission covers is the lake
-within half a swath of its coverage legs (the same buffer as :mod:`mission_planner.verify`).
+within half a swath of its coverage legs (the same buffer as
+:mod:`mission_planner.coverage.verify`).
 Legs are recognised by the passes, not by how the builder tagged them, so the check does not
 trust the builder: a pass the items skip, a moved waypoint, a wrong projection or a sortie cut
 that loses a piece all show up as share not covered.
@@ -23,10 +24,10 @@ import shapely
 from shapely.geometry import MultiLineString, MultiPolygon, Polygon
 
 from mission_planner.coverage.types import Pass
+from mission_planner.coverage.verify import lines_covered, pass_lines
 from mission_planner.errors import UnsafePlan
 from mission_planner.mission.build import flown_positions
 from mission_planner.mission.types import Mission
-from mission_planner.verify import lines_covered, pass_lines
 
 __all__ = [
     "LEG_TOLERANCE_M",

@@ -39,10 +39,10 @@ from mission_planner.coverage.reductions import reduce
 from mission_planner.coverage.solvers import solve
 from mission_planner.coverage.tour import tour_to_path
 from mission_planner.coverage.types import Arc, Pass, Path, Pose, Straight, Tour, TourStep
+from mission_planner.coverage.verify import coverage_fraction
 from mission_planner.errors import InvalidOption
 from mission_planner.geo import load_area
 from mission_planner.testing.checks import check_path, check_path_drives_passes
-from mission_planner.verify import coverage_fraction
 from tests.conftest import GEODATA
 
 RADIUS = 15.0

@@ -13,11 +13,11 @@ from mission_planner.cli import main
 from mission_planner.coverage.decomposition import decompose
 from mission_planner.coverage.passes import make_passes
 from mission_planner.coverage.trim import passes_coverage, trim_passes
+from mission_planner.coverage.verify import coverage_fraction
 from mission_planner.errors import InvalidOption
 from mission_planner.geo import load_area
 from mission_planner.planner import plan
 from mission_planner.testing.checks import check_path_drives_passes
-from mission_planner.verify import coverage_fraction
 from tests.conftest import GEODATA, shared_lake
 
 SWATH, RADIUS = 60.0, 25.0

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from mission_planner.link import ProtocolTiming
 from mission_planner.mission import PROFILES, Mission, build_mission, get_profile
-from mission_planner.testing.mock_autopilot import MockTiming
+from mission_planner.sim.mock_autopilot import MockTiming
 from mission_planner.testing.survey import LocalProjection, lawnmower_path
 
 PROJ = LocalProjection()

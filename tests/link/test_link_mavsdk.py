@@ -8,7 +8,7 @@ from mission_planner import cli_link
 from mission_planner.errors import VehicleRejected
 from mission_planner.link import connect
 from mission_planner.mission import MavCmd, write_mission_file
-from mission_planner.testing.mock_autopilot import MockAutopilot, MockTiming
+from mission_planner.sim.mock_autopilot import MockAutopilot, MockTiming
 from tests.link.link_support import FAST_CLI, FAST_GCS, boat_mission, plane_600
 
 pytest.importorskip("mavsdk", reason="the mavsdk extra is not installed")

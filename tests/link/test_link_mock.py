@@ -7,7 +7,7 @@ import time
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
-from mission_planner.testing.mock_autopilot import MockAutopilot, MockTiming
+from mission_planner.sim.mock_autopilot import MockAutopilot, MockTiming
 
 
 class _RawGcs:

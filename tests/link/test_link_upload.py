@@ -23,7 +23,7 @@ from mission_planner.mission import (
     get_profile,
     write_mission_file,
 )
-from mission_planner.testing.mock_autopilot import Faults, MockAutopilot
+from mission_planner.sim.mock_autopilot import Faults, MockAutopilot
 from mission_planner.testing.survey import lawnmower_path
 from tests.link.link_support import FAST_CLI, FAST_GCS, FAST_MOCK, PROJ, boat_mission, plane_600
 
@@ -322,7 +322,7 @@ import os, sys
 sys.path.insert(0, {root!r})
 from tests.link.link_support import FAST_GCS, FAST_MOCK, boat_mission
 from mission_planner.link import connect
-from mission_planner.testing.mock_autopilot import MockAutopilot
+from mission_planner.sim.mock_autopilot import MockAutopilot
 before = dict(os.environ)
 with MockAutopilot("boat", timing=FAST_MOCK) as mock:
     with connect(mock.udp_connection, timing=FAST_GCS) as c:
@@ -345,7 +345,7 @@ def test_the_mock_runs_from_the_command_line():
         [
             sys.executable,
             "-m",
-            "mission_planner.testing.mock_autopilot",
+            "mission_planner.sim.mock_autopilot",
             "--port",
             "0",
             "--vehicle",

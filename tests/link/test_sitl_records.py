@@ -10,7 +10,7 @@ import pytest
 
 from mission_planner.link import VehicleInfo, compare_items, connect
 from mission_planner.mission import MavAutopilot, MavCmd, MavType, Mission, read_mission
-from mission_planner.testing.mock_autopilot import MockAutopilot
+from mission_planner.sim.mock_autopilot import MockAutopilot
 from tests.conftest import sitl_record
 from tests.link.link_support import FAST_GCS, FAST_MOCK
 

@@ -15,7 +15,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from mission_planner.testing.mock_autopilot import FlightSim, MockAutopilot, MockTiming
+from mission_planner.sim.mock_autopilot import FlightSim, MockAutopilot, MockTiming
 
 _VEHICLE = {"motorboat": "boat", "plane": "plane"}
 

@@ -9,11 +9,11 @@ from typing import Any
 
 import numpy as np
 
+from mission_planner.coverage.verify import path_lines
 from mission_planner.link import ProtocolTiming
 from mission_planner.mission import Mission, build_mission, get_profile, write_mission_file
-from mission_planner.testing.mock_autopilot import MockTiming
+from mission_planner.sim.mock_autopilot import MockTiming
 from mission_planner.testing.survey import LocalProjection, lawnmower_path
-from mission_planner.verify import path_lines
 from tests.conftest import GEODATA
 
 SAMPLE = GEODATA / "sample_lake.geojson"

@@ -10,12 +10,12 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
 from mission_planner.errors import LinkError
 from mission_planner.flown import flown_report, mission_geometry
+from mission_planner.flown.fly import FlightTiming, fly
 from mission_planner.geo import load_area
 from mission_planner.link import connect
-from mission_planner.link.fly import FlightTiming, fly
 from mission_planner.mission import MavCmd
-from mission_planner.testing.mock_autopilot import FlightSim, MockAutopilot
-from mission_planner.testing.sim_vehicle import SimParams, simulate
+from mission_planner.sim.mock_autopilot import FlightSim, MockAutopilot
+from mission_planner.sim.vehicle import SimParams, simulate
 from tests.sim.sim_support import (
     FAST_GCS,
     FAST_MOCK,

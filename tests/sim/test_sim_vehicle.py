@@ -11,7 +11,7 @@ from mission_planner.errors import InvalidOption
 from mission_planner.flown import flown_report, mission_geometry
 from mission_planner.geo import load_area
 from mission_planner.mission import MavCmd, MavFrame, Mission, MissionItem, home_item
-from mission_planner.testing.sim_vehicle import SimParams, SimResult, SimVehicle, simulate
+from mission_planner.sim.vehicle import SimParams, SimResult, SimVehicle, simulate
 from tests.sim.sim_support import PROJ, lawnmower_mission, rectangle_lake
 
 

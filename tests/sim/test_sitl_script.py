@@ -14,8 +14,8 @@ import pytest
 
 from mission_planner.link.sitl import EXIT_NO_SITL, mission_home, sitl_command
 from mission_planner.mission import write_mission_file
-from mission_planner.testing.mock_autopilot import FlightSim, MockAutopilot
-from mission_planner.testing.sim_vehicle import SimParams
+from mission_planner.sim.mock_autopilot import FlightSim, MockAutopilot
+from mission_planner.sim.vehicle import SimParams
 from tests.conftest import ROOT
 from tests.sim.sim_support import (
     FAST_MOCK,

@@ -11,8 +11,8 @@ import pytest
 from mission_planner.flown import flown_report, mission_geometry
 from mission_planner.geo import load_area
 from mission_planner.mission import read_mission
+from mission_planner.sim.vehicle import SimParams, simulate
 from mission_planner.testing.recorded_track import pass_cross_track_m, read_recorded_track
-from mission_planner.testing.sim_vehicle import SimParams, simulate
 from mission_planner.testing.survey import LocalProjection
 from tests.conftest import GEODATA, sitl_record
 

@@ -15,16 +15,16 @@ mission protocol the way ArduPilot's ``MissionItemProtocol`` and ``AP_Mission`` 
   centimetres truncated, command params packed into ArduPilot's small fields, Rover and Plane
   differently) and read back from that storage, item 0 being the vehicle's home; checked item
   by item against real ArduRover and ArduPlane read-backs (tests/link/test_sitl_records.py);
-* a few parameters (``testing.mock_params``), read and set with PARAM_REQUEST_READ/PARAM_SET;
+* a few parameters (``sim.mock_params``), read and set with PARAM_REQUEST_READ/PARAM_SET;
 * start-up as SITL does it (``MockTiming.boot_s``): initialising heartbeats, and NO_SPACE
   "Only 0 items are supported" to an upload meanwhile.
 
 Faults can be injected: packet drop each way, duplication, delay and jitter, reordering, and a
 reboot in the middle of an upload. With ``flight=FlightSim(...)`` it also flies: it accepts ARM,
 mode AUTO and MISSION_START, flies the stored mission with the simulated vehicle and streams
-GLOBAL_POSITION_INT, MISSION_CURRENT and MISSION_ITEM_REACHED (see ``testing.mock_flight``).
+GLOBAL_POSITION_INT, MISSION_CURRENT and MISSION_ITEM_REACHED (see ``sim.mock_flight``).
 Use it as a context manager (it runs in a thread on OS-chosen ports) or from the command line:
-``python -m mission_planner.testing.mock_autopilot --port 14550 --vehicle boat --drop 0.2``
+``python -m mission_planner.sim.mock_autopilot --port 14550 --vehicle boat --drop 0.2``
 (``--fly --speedup 50`` to fly).
 """
 
@@ -56,8 +56,8 @@ from mission_planner.mission.mavlink_enums import (
     MavType,
 )
 from mission_planner.mission.types import MissionItem
-from mission_planner.testing.mock_flight import FlightSim, MockFlight
-from mission_planner.testing.mock_params import MockParams
+from mission_planner.sim.mock_flight import FlightSim, MockFlight
+from mission_planner.sim.mock_params import MockParams
 
 __all__ = ["Faults", "FlightSim", "MockAutopilot", "MockTiming", "main"]
 
@@ -861,7 +861,7 @@ def _parse_param(text: str) -> tuple[str, float]:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run a mock autopilot until Ctrl-C."""
     ap = argparse.ArgumentParser(
-        prog="python -m mission_planner.testing.mock_autopilot",
+        prog="python -m mission_planner.sim.mock_autopilot",
         description="A mock ArduPilot boat or plane speaking the MAVLink mission protocol.",
     )
     ap.add_argument("--vehicle", choices=sorted(_VEHICLES), default="boat")

@@ -5,7 +5,7 @@ ArduPilot answers it: MAV_CMD_COMPONENT_ARM_DISARM, MAV_CMD_DO_SET_MODE (and the
 SET_MODE message) with ArduPilot's custom mode numbers (AUTO is 10 on Rover and Plane),
 MAV_CMD_MISSION_START (switches to AUTO, which starts or resumes the mission) and
 MAV_CMD_SET_MESSAGE_INTERVAL. Armed in AUTO, the simulated vehicle
-(:mod:`mission_planner.testing.sim_vehicle`) flies the stored mission in simulated time running
+(:mod:`mission_planner.sim.vehicle`) flies the stored mission in simulated time running
 ``speedup`` times faster than the wall clock, and the mock streams GLOBAL_POSITION_INT and
 MISSION_CURRENT at rates in simulated time (as SITL does), MISSION_ITEM_REACHED as each NAV
 item completes, "Mission Complete" at the end; a plane disarms once landed (as ArduPlane's
@@ -25,9 +25,9 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 from mission_planner.errors import MissionPlannerError
 from mission_planner.mission.mavlink_enums import MavCmd
 from mission_planner.mission.types import Mission, MissionItem
-from mission_planner.testing.mock_params import MockParams
-from mission_planner.testing.sim_vehicle import SimParams, SimVehicle
-from mission_planner.testing.survey import LocalProjection
+from mission_planner.sim.local_frame import LocalProjection
+from mission_planner.sim.mock_params import MockParams
+from mission_planner.sim.vehicle import SimParams, SimVehicle
 
 __all__ = ["AUTO", "FlightSim", "MockFlight"]
 
