@@ -36,10 +36,9 @@ from mission_planner.link.types import (
     ProtocolTiming,
     UploadReport,
     VehicleInfo,
-    VerificationFailed,
     item_from_wire,
 )
-from mission_planner.link.verify import check_vehicle_type, compare_items
+from mission_planner.link.verify import check_vehicle_type, read_back_report
 from mission_planner.mission.files import vehicle_name_for_mav_type
 from mission_planner.mission.mavlink_enums import (
     INT_FRAME_OF,
@@ -259,8 +258,7 @@ class MavsdkClient:
             )
         t1 = time.monotonic()
         got = self._download_items(max(1.0, timeout_s - transfer_s), progress)
-        cmp = compare_items(mission.items, got, self.vehicle)
-        notes = list(cmp.notes)
+        notes = []
         if result != MissionRawResult.SUCCESS:
             notes.append(f"MAVSDK reported {ack}; the read-back decided")
         if attempts > 1:
@@ -272,20 +270,20 @@ class MavsdkClient:
             items=n,
             ack=ack,
             transfer_s=transfer_s,
-            verify_s=time.monotonic() - t1,
-            verified=cmp.equal,
-            differences=tuple(cmp.differences),
-            notes=tuple(notes),
-            statustexts=tuple(self._texts_since(t0)),
+            verify_s=0.0,
+            verified=False,
         )
-        if not cmp.equal:
-            why = f" (MAVSDK's upload ended with {ack})" if ack != "SUCCESS" else ""
-            raise VerificationFailed(
-                f"the mission read back from {self._name} differs from the one sent{why}: "
-                + "; ".join(cmp.differences[:5]),
-                report,
-            )
-        return report
+        return read_back_report(
+            report,
+            mission.items,
+            got,
+            self.vehicle,
+            where=self._name,
+            verify_s=time.monotonic() - t1,
+            statustexts=tuple(self._texts_since(t0)),
+            notes=notes,
+            why=f" (MAVSDK's upload ended with {ack})" if ack != "SUCCESS" else "",
+        )
 
     def _upload_once(
         self, plan: MissionPlan, n: int, deadline: float, progress: Progress | None

@@ -21,6 +21,7 @@ import re
 import time
 from collections import deque
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
 from typing import Any
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
@@ -41,10 +42,9 @@ from mission_planner.link.types import (
     ProtocolTiming,
     UploadReport,
     VehicleInfo,
-    VerificationFailed,
     item_from_wire,
 )
-from mission_planner.link.verify import check_vehicle_type, compare_items
+from mission_planner.link.verify import check_vehicle_type, read_back_report
 from mission_planner.mission.files import vehicle_name_for_mav_type
 from mission_planner.mission.mavlink_enums import (
     INT_FRAME_OF,
@@ -74,6 +74,33 @@ class _TransportWriter:
 
     def write(self, data: bytes) -> None:
         self._transport.send(bytes(data))
+
+
+@dataclass
+class _Transfer:
+    """An upload in flight: what was asked and sent, resends, and the final answer."""
+
+    items: Sequence[MissionItem]
+    count_msg: Any
+    t0: float
+    count_sends: int = 1
+    last_count: float = 0.0
+    started: bool = False
+    highest: int = -1  # highest seq requested: items below it are acknowledged
+    retransmissions: int = 0
+    last_activity: float = 0.0
+    final_sent: float | None = None
+    final_resends: int = 0
+    ack: str = "none"  # the vehicle's final MISSION_ACK ("none": it never came)
+    done: bool = False
+    sent: list[int] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self.sent = [0] * len(self.items)
+
+    @property
+    def n(self) -> int:
+        return len(self.items)
 
 
 class PymavlinkClient:
@@ -302,150 +329,152 @@ class PymavlinkClient:
         """
         if check_vehicle:
             check_vehicle_type(mission, self.vehicle, self._name)
-        items = mission.items
-        n = len(items)
-        timing = self.timing
         t0 = time.monotonic()
         deadline = t0 + timeout_s
         self._drain()
         self._max_heartbeat_gap = 0.0
         self._op_start = t0
-        v = self.vehicle
-        count_msg = mavlink2.MAVLink_mission_count_message(
-            v.system_id, v.component_id, n, _MISSION_TYPE_MISSION
-        )
-        self._send(count_msg)
-        count_sends, last_count = 1, time.monotonic()
-        started = False
-        highest = -1  # highest seq requested: items below it are acknowledged
-        retrans = 0
-        sent = [0] * n
-        last_activity = time.monotonic()
-        final_sent: float | None = None
-        final_resends = 0
-        ack = "none"
-        while True:
-            now = time.monotonic()
-            if now > deadline:
-                raise UploadTimeout(
-                    f"upload to {self._name} did not finish within {timeout_s:g} s: "
-                    f"{self._acked_text(highest, n)}. {self._reboot_hint()}"
-                )
-            msg = self._next(_POLL_S)
-            now = time.monotonic()
-            if msg is None:
-                if not started:
-                    if now - last_count >= timing.retry_s:
-                        if count_sends >= timing.retries:
-                            raise UploadTimeout(
-                                f"the vehicle on {self._name} did not answer MISSION_COUNT "
-                                f"({count_sends} tries, {timing.retry_s:g} s apart); nothing "
-                                "was uploaded. Check the link and that no other GCS is uploading"
-                            )
-                        self._send(count_msg)
-                        count_sends, last_count = count_sends + 1, now
-                elif final_sent is not None:
-                    if now - final_sent >= timing.retry_s:
-                        if final_resends >= timing.retries:
-                            raise UploadTimeout(
-                                f"no MISSION_ACK from the vehicle on {self._name} after the last "
-                                f"item ({final_resends} resends). {self._reboot_hint()}"
-                            )
-                        self._send(self._item_int(items[n - 1]))
-                        final_resends, final_sent = final_resends + 1, now
-                        retrans += 1
-                elif now - last_activity >= timing.idle_timeout_s:
-                    raise UploadTimeout(
-                        f"the vehicle on {self._name} stopped requesting items for "
-                        f"{timing.idle_timeout_s:g} s: {self._acked_text(highest, n)}. "
-                        f"{self._reboot_hint()} The mission on the vehicle is incomplete; "
-                        "upload again"
-                    )
-                continue
-            kind = msg.get_type()
-            if kind in ("MISSION_REQUEST", "MISSION_REQUEST_INT") and self._for_us(msg):
-                seq = int(msg.seq)
-                if not 0 <= seq < n:
-                    continue
-                started, last_activity = True, now
-                if sent[seq]:
-                    retrans += 1
-                highest = max(highest, seq)
-                self._send(self._item_int(items[seq]))
-                sent[seq] += 1
-                if progress is not None:
-                    progress("upload", seq, n)
-                if seq == n - 1:
-                    final_sent, final_resends = now, 0
-            elif kind == "MISSION_ACK" and self._for_us(msg):
-                result = int(msg.type)
-                if result == MavMissionResult.MAV_MISSION_ACCEPTED:
-                    if n == 0 or highest == n - 1:
-                        ack = mission_result_name(result)
-                        break
-                    continue  # a stale ACCEPTED from an earlier exchange
-                if result == MavMissionResult.MAV_MISSION_INVALID_SEQUENCE:
-                    continue  # a duplicate item arrived late; the vehicle re-requests
-                if result == MavMissionResult.MAV_MISSION_ERROR and final_sent is not None:
-                    # Once the last item is out, ERROR is what ArduPilot says to any item that
-                    # arrives after the transfer closed (a resend, or an answer to a late
-                    # duplicate request): its ACCEPTED was lost. Or the last item failed; the
-                    # read-back tells which.
-                    break
-                texts = self._linger_for_text(t0)
-                said = f": {'; '.join(texts)}" if texts else ""
-                raise VehicleRejected(
-                    f"the vehicle refused the mission with {mission_result_name(result)}{said} "
-                    f"({self._acked_text(highest, n)}; {n} items offered)"
-                    + _no_space_remedy(result, texts),
-                    mission_result_name(result),
-                    _stated_capacity(texts),
-                )
-        transfer_s = time.monotonic() - t0
-        texts = tuple(self._texts_since(t0))
-        if not verify and ack == "none":
+        up = self._transfer(mission.items, deadline, timeout_s, progress)
+        n = up.n
+        if not verify and up.ack == "none":
             raise UploadTimeout(
                 f"the vehicle on {self._name} never confirmed the mission (its MISSION_ACK was "
                 "lost) and --no-verify skips the read-back that would; upload again with it"
             )
         if progress is not None:
             progress("upload", n, n)
-        if not verify:
-            return UploadReport(
-                backend=self.backend,
-                items=n,
-                ack=ack,
-                transfer_s=transfer_s,
-                verify_s=0.0,
-                verified=False,
-                retransmissions=retrans,
-                count_resends=count_sends - 1,
-                statustexts=texts,
-            )
-        t1 = time.monotonic()
-        got = self._download_items(max(1.0, deadline - t1), progress)
-        cmp = compare_items(items, got, self.vehicle)
         report = UploadReport(
             backend=self.backend,
             items=n,
-            ack=ack,
-            transfer_s=transfer_s,
-            verify_s=time.monotonic() - t1,
-            verified=cmp.equal,
-            retransmissions=retrans,
-            count_resends=count_sends - 1,
-            differences=tuple(cmp.differences),
-            notes=tuple(cmp.notes),
+            ack=up.ack,
+            transfer_s=time.monotonic() - t0,
+            verify_s=0.0,
+            verified=False,
+            retransmissions=up.retransmissions,
+            count_resends=up.count_sends - 1,
             statustexts=tuple(self._texts_since(t0)),
         )
-        if not cmp.equal:
-            shown = "; ".join(cmp.differences[:5])
-            more = f" (and {len(cmp.differences) - 5} more)" if len(cmp.differences) > 5 else ""
-            raise VerificationFailed(
-                f"the mission read back from {self._name} differs from the one sent: {shown}{more}",
-                report,
+        if not verify:
+            return report
+        t1 = time.monotonic()
+        got = self._download_items(max(1.0, deadline - t1), progress)
+        return read_back_report(
+            report,
+            mission.items,
+            got,
+            self.vehicle,
+            where=self._name,
+            verify_s=time.monotonic() - t1,
+            statustexts=tuple(self._texts_since(t0)),
+        )
+
+    def _transfer(
+        self,
+        items: Sequence[MissionItem],
+        deadline: float,
+        timeout_s: float,
+        progress: Progress | None,
+    ) -> _Transfer:
+        """MISSION_COUNT, then every item the vehicle asks for, until its final MISSION_ACK."""
+        v = self.vehicle
+        up = _Transfer(
+            items=items,
+            count_msg=mavlink2.MAVLink_mission_count_message(
+                v.system_id, v.component_id, len(items), _MISSION_TYPE_MISSION
+            ),
+            t0=time.monotonic(),
+        )
+        self._send(up.count_msg)
+        up.last_count = up.last_activity = time.monotonic()
+        while not up.done:
+            if time.monotonic() > deadline:
+                raise UploadTimeout(
+                    f"upload to {self._name} did not finish within {timeout_s:g} s: "
+                    f"{self._acked_text(up.highest, up.n)}. {self._reboot_hint()}"
+                )
+            msg = self._next(_POLL_S)
+            if msg is None:
+                self._on_silence(up, time.monotonic())
+            elif msg.get_type() in ("MISSION_REQUEST", "MISSION_REQUEST_INT") and self._for_us(msg):
+                self._on_request(up, msg, progress)
+            elif msg.get_type() == "MISSION_ACK" and self._for_us(msg):
+                self._on_ack(up, msg)
+        return up
+
+    def _on_silence(self, up: _Transfer, now: float) -> None:
+        """Resend what the protocol resends on silence, or give up naming how far it got."""
+        timing = self.timing
+        if not up.started:
+            if now - up.last_count < timing.retry_s:
+                return
+            if up.count_sends >= timing.retries:
+                raise UploadTimeout(
+                    f"the vehicle on {self._name} did not answer MISSION_COUNT "
+                    f"({up.count_sends} tries, {timing.retry_s:g} s apart); nothing "
+                    "was uploaded. Check the link and that no other GCS is uploading"
+                )
+            self._send(up.count_msg)
+            up.count_sends, up.last_count = up.count_sends + 1, now
+        elif up.final_sent is not None:
+            if now - up.final_sent < timing.retry_s:
+                return
+            if up.final_resends >= timing.retries:
+                raise UploadTimeout(
+                    f"no MISSION_ACK from the vehicle on {self._name} after the last "
+                    f"item ({up.final_resends} resends). {self._reboot_hint()}"
+                )
+            self._send(self._item_int(up.items[up.n - 1]))
+            up.final_resends, up.final_sent = up.final_resends + 1, now
+            up.retransmissions += 1
+        elif now - up.last_activity >= timing.idle_timeout_s:
+            raise UploadTimeout(
+                f"the vehicle on {self._name} stopped requesting items for "
+                f"{timing.idle_timeout_s:g} s: {self._acked_text(up.highest, up.n)}. "
+                f"{self._reboot_hint()} The mission on the vehicle is incomplete; "
+                "upload again"
             )
-        return report
+
+    def _on_request(self, up: _Transfer, msg: Any, progress: Progress | None) -> None:
+        """Send the item asked for (a re-request is a retransmission)."""
+        seq = int(msg.seq)
+        if not 0 <= seq < up.n:
+            return
+        now = time.monotonic()
+        up.started, up.last_activity = True, now
+        if up.sent[seq]:
+            up.retransmissions += 1
+        up.highest = max(up.highest, seq)
+        self._send(self._item_int(up.items[seq]))
+        up.sent[seq] += 1
+        if progress is not None:
+            progress("upload", seq, up.n)
+        if seq == up.n - 1:
+            up.final_sent, up.final_resends = now, 0
+
+    def _on_ack(self, up: _Transfer, msg: Any) -> None:
+        """The vehicle's MISSION_ACK: the end of the transfer, a stale one, or a refusal."""
+        result = int(msg.type)
+        if result == MavMissionResult.MAV_MISSION_ACCEPTED:
+            if up.n == 0 or up.highest == up.n - 1:
+                up.ack, up.done = mission_result_name(result), True
+            return  # otherwise a stale ACCEPTED from an earlier exchange
+        if result == MavMissionResult.MAV_MISSION_INVALID_SEQUENCE:
+            return  # a duplicate item arrived late; the vehicle re-requests
+        if result == MavMissionResult.MAV_MISSION_ERROR and up.final_sent is not None:
+            # Once the last item is out, ERROR is what ArduPilot says to any item that
+            # arrives after the transfer closed (a resend, or an answer to a late duplicate
+            # request): its ACCEPTED was lost. Or the last item failed; the read-back tells.
+            up.done = True
+            return
+        texts = self._linger_for_text(up.t0)
+        said = f": {'; '.join(texts)}" if texts else ""
+        raise VehicleRejected(
+            f"the vehicle refused the mission with {mission_result_name(result)}{said} "
+            f"({self._acked_text(up.highest, up.n)}; {up.n} items offered)"
+            + _no_space_remedy(result, texts),
+            mission_result_name(result),
+            _stated_capacity(texts),
+        )
 
     def _acked_text(self, highest: int, n: int) -> str:
         if highest < 0:

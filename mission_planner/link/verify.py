@@ -15,13 +15,14 @@ home position whatever was sent.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Sequence
 
 import numpy as np
 
 from mission_planner.errors import InvalidOption
-from mission_planner.link.types import VehicleInfo
+from mission_planner.link.types import UploadReport, VehicleInfo, VerificationFailed
 from mission_planner.mission.files import vehicle_name_for_mav_type
 from mission_planner.mission.mavlink_enums import (
     LOCATION_COMMANDS,
@@ -33,7 +34,13 @@ from mission_planner.mission.mavlink_enums import (
 from mission_planner.mission.profiles import PROFILES
 from mission_planner.mission.types import Mission, MissionItem
 
-__all__ = ["Comparison", "check_vehicle_type", "compare_items", "firmware_rules_name"]
+__all__ = [
+    "Comparison",
+    "check_vehicle_type",
+    "compare_items",
+    "firmware_rules_name",
+    "read_back_report",
+]
 
 Rule = Callable[[float], float] | None
 """What the vehicle keeps of a planned param value; None: it does not keep the field."""
@@ -264,3 +271,40 @@ def check_vehicle_type(mission: Mission, vehicle: VehicleInfo, where: str) -> No
         f"MAV_TYPE {vehicle.mav_type} ({theirs}); re-plan with --vehicle {theirs} or pass "
         "--any-vehicle"
     )
+
+
+def read_back_report(
+    report: UploadReport,
+    planned: Sequence[MissionItem],
+    vehicle_items: Sequence[MissionItem],
+    vehicle: VehicleInfo,
+    *,
+    where: str,
+    verify_s: float,
+    statustexts: tuple[str, ...],
+    notes: Sequence[str] = (),
+    why: str = "",
+) -> UploadReport:
+    """The upload's report completed by the read-back comparison; raises VerificationFailed
+    (listing the first differences) when the vehicle does not hold what was planned.
+
+    Every backend ends its upload here, so all say the same. ``notes`` are the backend's own
+    (added to what the comparison tolerated); ``why`` is appended to the failure message.
+    """
+    cmp = compare_items(planned, vehicle_items, vehicle)
+    done = dataclasses.replace(
+        report,
+        verify_s=verify_s,
+        verified=cmp.equal,
+        differences=tuple(cmp.differences),
+        notes=(*cmp.notes, *notes),
+        statustexts=statustexts,
+    )
+    if not cmp.equal:
+        shown = "; ".join(cmp.differences[:5])
+        more = f" (and {len(cmp.differences) - 5} more)" if len(cmp.differences) > 5 else ""
+        raise VerificationFailed(
+            f"the mission read back from {where} differs from the one sent{why}: {shown}{more}",
+            done,
+        )
+    return done
