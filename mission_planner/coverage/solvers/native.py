@@ -168,7 +168,7 @@ def _search(
     row_min = dist.min(axis=1)
     mean_arc = float(np.mean(row_min[np.isfinite(row_min)]))
     eps = 1e-9 * max(abs(mean_arc), 1e-12)
-    params = np.array(
+    params = np.array(  # indexed by the _KICK_P.._SEGMENT_MAX slots below
         [
             _P_DOUBLE_BRIDGE,
             float(min(_DB_MAX_SEGMENT, max(1, (m - 1) // 3))),
@@ -465,6 +465,19 @@ def _enumerate(
     return best, float(best_cost)
 
 
+# The search's tuning values travel to the kernels in one float array, ``params``; these are
+# its slots (module constants, which numba compiles in).
+_KICK_P = 0  # probability a kick is a double bridge (else remove and reinsert)
+_KICK_SEGMENT = 1  # longest segment a double bridge moves
+_REMOVE_COUNT = 2  # most clusters a remove-reinsert kick takes out
+_ACCEPT_SLACK = 3  # how much worse (metres) a walk may accept
+_RESTART_AFTER = 4  # kicks without improvement before the walk goes back to its best
+_EPS = 5  # what counts as an improvement (metres)
+_FULL_SCAN = 6  # 1: reinsertion scans every position, not only the neighbour lists
+_HAS_TWINS = 7  # 1: some vertices have a reversed twin (pass directions)
+_DP_ANCHOR = 8  # the cluster the direction DP starts from (a smallest one)
+_SEGMENT_MAX = 9  # longest segment 2-opt reverses (shorter when reversal costs differ)
+
 # --------------------------------------------------------------------------------------------
 # numba kernels (private). Positions are cyclic; arc t joins position t to position t + 1.
 # Arrays are passed one by one, in groups that keep the same names and order everywhere
@@ -709,8 +722,8 @@ def _improve(
     m = ordr.size
     kk = nb.shape[2]
     # a gain must beat the rounding of the prefix sums, which grows with the tour's cost
-    eps = max(params[5], 1e-12 * abs(prefix[0, m]))
-    use_twin = params[7] > 0.5
+    eps = max(params[_EPS], 1e-12 * abs(prefix[0, m]))
+    use_twin = params[_HAS_TWINS] > 0.5
     p = pos[c0]
     best = eps
     b_s = -1
@@ -720,7 +733,7 @@ def _improve(
     b_q = 0
     b_x = 0
     b_y = 0
-    for seg in range(1, min(np.int64(params[9]), m - 2) + 1):
+    for seg in range(1, min(np.int64(params[_SEGMENT_MAX]), m - 2) + 1):
         for side in range(2 if seg > 1 else 1):
             s = p if side == 0 else (p - seg + 1 + m) % m
             e = (s + seg - 1) % m
@@ -850,7 +863,7 @@ def _descend(
     """Local search and cluster optimisation in turn until neither improves; returns the cost."""
     ordr, vt = tour[0], tour[1]
     m = ordr.size
-    anchor = np.int64(params[8])
+    anchor = np.int64(params[_DP_ANCHOR])
     _refresh(tour, arcs, prefix)
     while True:
         while queue[m] > 0:
@@ -861,7 +874,7 @@ def _descend(
                 c, w, cstart, cmem, twin, nb, nbd, params, tour, arcs, prefix, tmp, tmpa, queue, inq
             )
         cost = prefix[0, m]
-        eps = max(params[5], 1e-12 * abs(cost))
+        eps = max(params[_EPS], 1e-12 * abs(cost))
         opt = _cluster_opt(w, cstart, cmem, ordr, tour[2], anchor, dist, parent, newv)
         if opt >= cost - eps:
             return cost
@@ -971,7 +984,7 @@ def _construct(
     prv[c1] = c0
     removed[c0] = False
     removed[c1] = False
-    full = params[6] > 0.5
+    full = params[_FULL_SCAN] > 0.5
     for i in range(2, m):
         c = perm[i]
         a, x = _best_insertion(w, cstart, cmem, nb, c, c0, lk, removed, full)
@@ -1003,7 +1016,7 @@ def _double_bridge(
 ):  # pragma: no cover
     """Swap two adjacent segments (A B -> B A) somewhere in the tour, keeping their vertices."""
     m = tour.shape[1]
-    max_seg = np.int64(params[1])
+    max_seg = np.int64(params[_KICK_SEGMENT])
     l1 = 1 + _randint(rng, max_seg)
     l2 = 1 + _randint(rng, max_seg)
     while l1 + l2 > m - 1:
@@ -1030,7 +1043,7 @@ def _remove_insert(
     nxt, prv, vsel, rem = lk[0], lk[1], lk[2], lk[3]
     m = ordr.size
     kk = nb.shape[2]
-    r = min(1 + _randint(rng, np.int64(params[2])), m - 2)
+    r = min(1 + _randint(rng, np.int64(params[_REMOVE_COUNT])), m - 2)
     for t in range(m):
         c = ordr[t]
         nxt[c] = ordr[t + 1 if t + 1 < m else 0]
@@ -1080,7 +1093,7 @@ def _remove_insert(
     for i in range(n_rem - 1, 0, -1):
         j = _randint(rng, i + 1)
         rem[i], rem[j] = rem[j], rem[i]
-    full = params[6] > 0.5
+    full = params[_FULL_SCAN] > 0.5
     for i in range(n_rem):
         c = rem[i]
         a, x = _best_insertion(w, cstart, cmem, nb, c, start, lk, removed, full)
@@ -1109,9 +1122,9 @@ def _ils(
     cluster and vertex rows of their tours.
     """
     m = tour.shape[1]
-    eps = params[5]
-    threshold = params[3]
-    restart = params[4]
+    eps = params[_EPS]
+    threshold = params[_ACCEPT_SLACK]
+    restart = params[_RESTART_AFTER]
     for it in range(it0, it0 + n_iter):
         if it - costs[2] > restart and costs[0] > costs[1] + eps:
             _copy_rows(cur, best, 2)
@@ -1120,7 +1133,7 @@ def _ils(
             costs[2] = it
         _copy_rows(tour, cur, 2)
         _copy_rows(arcs, cur_a, 4)
-        if _uniform(rng) < params[0] and m >= 4:
+        if _uniform(rng) < params[_KICK_P] and m >= 4:
             _double_bridge(w, twin, params, tour, arcs, prefix, tmp, tmpa, queue, inq, rng)
         else:
             _remove_insert(
