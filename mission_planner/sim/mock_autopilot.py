@@ -33,7 +33,6 @@ from __future__ import annotations
 import argparse
 import heapq
 import itertools
-import math
 import random
 import selectors
 import socket
@@ -44,11 +43,9 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
-import numpy as np
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
 from mission_planner.mission.mavlink_enums import (
-    LOCATION_COMMANDS,
     MavAutopilot,
     MavCmd,
     MavFrame,
@@ -58,6 +55,13 @@ from mission_planner.mission.mavlink_enums import (
 from mission_planner.mission.types import MissionItem
 from mission_planner.sim.mock_flight import FlightSim, MockFlight
 from mission_planner.sim.mock_params import MockParams
+from mission_planner.sim.mock_storage import (
+    STORED_GLOBAL_FRAMES,
+    e7,
+    legacy_xy,
+    store_item,
+    stored_alt_m,
+)
 
 __all__ = ["Faults", "FlightSim", "MockAutopilot", "MockTiming", "main"]
 
@@ -66,7 +70,6 @@ _VEHICLES = {
     "boat": (MavType.SURFACE_BOAT, "ArduRover"),
     "plane": (MavType.FIXED_WING, "ArduPlane"),
 }
-_LOCATION_ALT_MAX_M = 83000.0
 _INITIALISING = 16  # ArduRover and ArduPlane Mode::Number::INITIALISING
 
 
@@ -605,7 +608,7 @@ class MockAutopilot:
         if (msg.get_srcSystem(), msg.get_srcComponent()) != (up.sysid, up.compid):
             self._ack(link, msg, _R.MAV_MISSION_DENIED)
             return
-        result, stored = _store(msg, is_int, self.vehicle)
+        result, stored = store_item(msg, is_int, self.vehicle)
         if result != _R.MAV_MISSION_ACCEPTED or stored is None:
             self._ack(link, msg, result)
             self._upload = None
@@ -661,15 +664,15 @@ class MockAutopilot:
         sysid, compid = msg.get_srcSystem(), msg.get_srcComponent()
         p = (item.param1, item.param2, item.param3, item.param4)
         if is_int:
-            xi, yi = _e7(item.x), _e7(item.y)
-            if item.frame not in _GLOBAL:
+            xi, yi = e7(item.x), e7(item.y)
+            if item.frame not in STORED_GLOBAL_FRAMES:
                 xi, yi = round(item.x), round(item.y)
             out: Any = mavlink2.MAVLink_mission_item_int_message(
                 sysid, compid, seq, item.frame, item.command, 0, 1, *p, xi, yi, item.z, 0
             )
         else:
             # ArduPilot converts with single-precision floats: degrees * 1e-7f.
-            x, y = _legacy_xy(item)
+            x, y = legacy_xy(item)
             out = mavlink2.MAVLink_mission_item_message(
                 sysid, compid, seq, item.frame, item.command, 0, 1, *p, x, y, item.z, 0
             )
@@ -683,153 +686,10 @@ class MockAutopilot:
             MavCmd.NAV_WAYPOINT,
             0,
             1,
-            x=_e7(lat) / 1e7,
-            y=_e7(lon) / 1e7,
-            z=_cm_to_m(_alt_cm(alt)),
+            x=e7(lat) / 1e7,
+            y=e7(lon) / 1e7,
+            z=stored_alt_m(alt),
         )
-
-
-# -------------------------------------------------------------------- ArduPilot storage model
-
-_GLOBAL = {MavFrame.GLOBAL, MavFrame.GLOBAL_RELATIVE_ALT, MavFrame.GLOBAL_TERRAIN_ALT}
-_ABSOLUTE_FRAMES = {MavFrame.MISSION, MavFrame.GLOBAL, MavFrame.GLOBAL_INT}
-_RELATIVE_FRAMES = {MavFrame.GLOBAL_RELATIVE_ALT, MavFrame.GLOBAL_RELATIVE_ALT_INT}
-_TERRAIN_FRAMES = {MavFrame.GLOBAL_TERRAIN_ALT, MavFrame.GLOBAL_TERRAIN_ALT_INT}
-_NAN_PARAM4_OK = {MavCmd.NAV_WAYPOINT, MavCmd.NAV_LAND, MavCmd.NAV_TAKEOFF}
-# Commands whose only stored param is param1 in 16 bits (cmd.p1 in AP_Mission).
-_P1_U16_ONLY = {
-    MavCmd.NAV_TAKEOFF,
-    MavCmd.NAV_CONTINUE_AND_CHANGE_ALT,
-    MavCmd.NAV_SPLINE_WAYPOINT,
-    MavCmd.DO_SET_HOME,
-    MavCmd.DO_SET_ROI,
-}
-
-
-def _legacy_xy(item: MissionItem) -> tuple[float, float]:
-    """x/y as ArduPilot puts them in a legacy MISSION_ITEM: int32 * 1e-7 in single precision."""
-    if item.frame not in _GLOBAL:
-        return item.x, item.y
-    scale = np.float32(1e-7)
-    return float(np.float32(_e7(item.x)) * scale), float(np.float32(_e7(item.y)) * scale)
-
-
-def _e7(deg: float) -> int:
-    return round(deg * 1e7)
-
-
-def _f32(v: float) -> float:
-    return float(np.float32(v))
-
-
-def _c_uint(v: float, bits: int) -> int:
-    """C's float -> unsigned conversion as ArduPilot relies on it (negative clamps to 0)."""
-    if math.isnan(v) or v <= 0:
-        return 0
-    return min(int(v), (1 << bits) - 1)
-
-
-def _c_int(v: float, bits: int) -> int:
-    if math.isnan(v):
-        return 0
-    lim = 1 << (bits - 1)
-    return max(-lim, min(int(v), lim - 1))
-
-
-def _alt_cm(alt_m: float) -> int:
-    """Location altitude: metres * 100 in single precision, truncated to whole centimetres."""
-    return int(np.float32(alt_m) * np.float32(100.0))
-
-
-def _cm_to_m(cm: int) -> float:
-    return float(np.float32(cm) / np.float32(100.0))
-
-
-def _store(msg: Any, is_int: bool, vehicle: str) -> tuple[int, MissionItem | None]:
-    """What ArduPilot stores for an incoming item, as it would send it back (or an error)."""
-    cmd = int(msg.command)
-    p = [_f32(msg.param1), _f32(msg.param2), _f32(msg.param3), _f32(msg.param4)]
-    for k, v in enumerate(p):
-        if math.isinf(v) or (math.isnan(v) and not (k == 3 and cmd in _NAN_PARAM4_OK)):
-            return _R.MAV_MISSION_INVALID_PARAM1 + k, None
-    if is_int:
-        lat_e7, lon_e7 = int(msg.x), int(msg.y)
-    else:
-        # ArduPilot multiplies the float degrees by 1e7 in single precision.
-        lat_e7 = int(np.float32(msg.x) * np.float32(1e7))
-        lon_e7 = int(np.float32(msg.y) * np.float32(1e7))
-    out = [0.0, 0.0, 0.0, 0.0]
-    if cmd == MavCmd.NAV_WAYPOINT:
-        if vehicle == "plane":
-            acp = min(0xFF, _c_uint(p[1], 16))
-            passby = min(0xFF, _c_uint(p[2], 16))
-            p1 = ((passby << 8) | (acp & 0xFF)) & 0xFFFF
-            out[1], out[2] = float(p1 & 0xFF), float(p1 >> 8)
-        else:
-            out[0] = float(_c_uint(p[0], 16))  # hold time, whole seconds
-    elif cmd == MavCmd.NAV_LOITER_UNLIM:
-        p1 = _c_uint(abs(p[2]), 16)
-        out[2] = -float(p1) if p[2] < 0 else float(p1)
-    elif cmd == MavCmd.NAV_LOITER_TURNS:
-        turns = _c_uint(p[0], 16)
-        radius = _c_uint(abs(p[2]), 16)
-        p1 = ((radius << 8) | (turns & 0xFF)) & 0xFFFF
-        out[0], out[2] = float(p1 & 0xFF), float(p1 >> 8)
-        if p[2] < 0:
-            out[2] = -out[2]
-        out[3] = 1.0 if p[3] > 0 else 0.0
-    elif cmd == MavCmd.NAV_LOITER_TIME:
-        out[0] = float(_c_uint(p[0], 16))
-        out[2] = -1.0 if p[2] < 0 else 1.0
-        out[3] = 1.0 if p[3] > 0 else 0.0
-    elif cmd == MavCmd.NAV_RETURN_TO_LAUNCH or cmd == MavCmd.DO_LAND_START:
-        pass
-    elif cmd == MavCmd.NAV_LAND:
-        out[0] = float(_c_uint(p[0], 16))
-        out[3] = -1.0 if p[3] < 0 else 1.0
-    elif cmd in _P1_U16_ONLY:
-        out[0] = float(_c_uint(p[0], 16))
-    elif cmd == MavCmd.NAV_LOITER_TO_ALT:
-        p1 = _c_uint(abs(p[1]), 16)
-        out[1] = -float(p1) if p[1] < 0 else float(p1)
-        out[3] = 1.0 if p[3] > 0 else 0.0
-    elif cmd in (MavCmd.CONDITION_DELAY, MavCmd.CONDITION_DISTANCE, MavCmd.DO_SET_CAM_TRIGG_DIST):
-        out[0] = p[0]
-    elif cmd == MavCmd.CONDITION_YAW:
-        out = [p[0], p[1], float(_c_int(p[2], 8)), float(_c_uint(p[3], 8))]
-    elif cmd == MavCmd.DO_JUMP:
-        out[0], out[1] = float(_c_uint(p[0], 16)), float(_c_int(p[1], 16))
-    elif cmd == MavCmd.DO_CHANGE_SPEED:
-        out[0], out[1], out[2] = float(_c_uint(p[0], 8)), p[1], p[2]
-    elif cmd == MavCmd.DO_SET_RELAY:
-        out[0], out[1] = float(_c_uint(p[0], 8)), float(_c_uint(p[1], 8))
-    elif cmd == MavCmd.DO_SET_SERVO:
-        out[0], out[1] = float(_c_uint(p[0], 8)), float(_c_uint(p[1], 16))
-    elif cmd == MavCmd.JUMP_TAG:
-        out[0] = float(_c_uint(p[0], 16))  # cmd.content.jump.target, ArduPilot 4.4+
-    else:
-        return _R.MAV_MISSION_UNSUPPORTED, None
-    frame = MavFrame.GLOBAL  # ArduPilot leaves the frame of a non-location item at 0
-    x = y = z = 0.0
-    if cmd in LOCATION_COMMANDS:
-        if abs(lat_e7) > 90 * 10**7:
-            return _R.MAV_MISSION_INVALID_PARAM5_X, None
-        if abs(lon_e7) > 180 * 10**7:
-            return _R.MAV_MISSION_INVALID_PARAM6_Y, None
-        if math.isnan(msg.z) or abs(msg.z) >= _LOCATION_ALT_MAX_M:
-            return _R.MAV_MISSION_INVALID_PARAM7, None
-        f = int(msg.frame)
-        if f in _ABSOLUTE_FRAMES:
-            frame = MavFrame.GLOBAL
-        elif f in _RELATIVE_FRAMES:
-            frame = MavFrame.GLOBAL_RELATIVE_ALT
-        elif f in _TERRAIN_FRAMES:
-            frame = MavFrame.GLOBAL_TERRAIN_ALT
-        else:
-            return _R.MAV_MISSION_UNSUPPORTED_FRAME, None
-        x, y, z = lat_e7 / 1e7, lon_e7 / 1e7, _cm_to_m(_alt_cm(msg.z))
-    item = MissionItem(int(msg.seq), frame, cmd, 0, 1, *out, x=x, y=y, z=z)
-    return _R.MAV_MISSION_ACCEPTED, item
 
 
 # -------------------------------------------------------------------- command line
