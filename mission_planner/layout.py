@@ -97,7 +97,7 @@ def layout_boat(area: Area, request: PlanRequest, sweep: float) -> Layout:
     return Layout(
         cells_as_polygons(layout.cells, sweep),
         layout.passes,
-        (float(start[0]), float(start[1])),
+        start,
         water.working,
         WaterTransits(water, r),
         boat=layout,
@@ -116,7 +116,7 @@ def fence_layout(area: Area, request: PlanRequest, layout: Layout, passes: list[
     return Layout(
         layout.cells,
         passes,
-        (float(start[0]), float(start[1])),
+        start,
         layout.outline,
         WaterTransits(water, request.turn_radius),
         fence_water=water,

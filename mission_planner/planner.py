@@ -237,11 +237,11 @@ def _solve_one(
         "iterations": request.iterations,
     }
     start, r = layout.start_xy, request.turn_radius
-    figures: dict[str, Any] = {}
+    trim_rounds = None
     if trimmer is not None and request.free_plane:
         trimmed = solve_trimmed(trimmer, start, r, **common)
         passes, solved, path = trimmed.passes, trimmed.solved, trimmed.path
-        figures["trim_rounds"] = trimmed.rounds
+        trim_rounds = trimmed.rounds
     else:
         solved = solve_tour(passes, start, r, transits=layout.transits, **common)
         drive = None if layout.transits is None else layout.transits.path
@@ -254,7 +254,7 @@ def _solve_one(
         "bound_method": solved.bound_method,
         "solve_time_s": solved.solve_time_s,
         **({"solve_rounds": solved.lazy.rounds} if solved.lazy is not None else {}),
-        **figures,
+        **({"trim_rounds": trim_rounds} if trim_rounds is not None else {}),
     }
     return _Solved(passes, (solved.tour,), (path,), figures)
 

@@ -41,7 +41,7 @@ from mission_planner.link.telemetry import (
 )
 from mission_planner.link.types import UploadReport, VehicleInfo
 from mission_planner.mission.build import mission_length_m
-from mission_planner.mission.mavlink_enums import MavCmd
+from mission_planner.mission.mavlink_enums import ArduMode, MavCmd
 from mission_planner.mission.params import vehicle_parameters
 from mission_planner.mission.types import Mission, MissionItem
 
@@ -62,7 +62,6 @@ MAV_CMD_SET_MESSAGE_INTERVAL = 511
 MAV_MODE_FLAG_CUSTOM_MODE_ENABLED = 1
 MAV_RESULT_ACCEPTED = 0
 MISSION_STATE_COMPLETE = 5
-AUTO_MODE = 10  # ArduRover and ArduPlane
 _MSG_GLOBAL_POSITION_INT = 33
 _RESULTS = {
     0: "ACCEPTED",
@@ -171,7 +170,7 @@ def fly(
     _until_accepted(
         client,
         MAV_CMD_DO_SET_MODE,
-        (MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, AUTO_MODE),
+        (MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, ArduMode.AUTO),
         "AUTO (ArduRover refuses it until its EKF has a position)",
         timing,
         texts,
@@ -379,7 +378,6 @@ def upload_and_fly(
 
 
 _STATES_INITIALISING = frozenset({0, 1, 2})  # MAV_STATE UNINIT, BOOT, CALIBRATING
-_MODE_INITIALISING = 16  # ArduRover and ArduPlane Mode::Number::INITIALISING
 
 
 def _wait_until_initialised(client: FlightClient, timing: FlightTiming, say: Progress) -> None:
@@ -392,7 +390,7 @@ def _wait_until_initialised(client: FlightClient, timing: FlightTiming, say: Pro
             continue
         if (
             event.system_status not in _STATES_INITIALISING
-            and event.custom_mode != _MODE_INITIALISING
+            and event.custom_mode != ArduMode.INITIALISING
         ):
             return
         if not told:

@@ -64,6 +64,13 @@ class MavFrame(IntEnum):
     GLOBAL_TERRAIN_ALT_INT = 11
 
 
+class ArduMode(IntEnum):
+    """ArduRover and ArduPlane custom mode numbers shared by both (``Mode::Number``)."""
+
+    AUTO = 10
+    INITIALISING = 16
+
+
 class MavType(IntEnum):
     """MAV_TYPE values of the vehicles we plan for (and the ones we recognise on a link)."""
 

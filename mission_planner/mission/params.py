@@ -92,15 +92,16 @@ def _boat_rules(mission: Mission) -> list[ParamRequirement]:
     ]
 
 
+_RULES = {"plane": _plane_rules, "boat": _boat_rules}
+
+
 def vehicle_parameters(missions: Mission | Sequence[Mission]) -> list[ParamRequirement]:
     """What the mission(s) need from the vehicle's parameters, one rule per parameter."""
     group = [missions] if isinstance(missions, Mission) else list(missions)
     found: dict[str, ParamRequirement] = {}
     for mission in group:
-        rules = _plane_rules(mission) if mission.vehicle == "plane" else []
-        if mission.vehicle == "boat":
-            rules = _boat_rules(mission)
-        for rule in rules:
+        rules = _RULES.get(mission.vehicle)
+        for rule in rules(mission) if rules is not None else []:
             old = found.get(rule.name)
             if old is None or (
                 rule.at_most is not None and old.at_most is not None and rule.at_most < old.at_most

@@ -46,6 +46,7 @@ from typing import Any
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
 from mission_planner.mission.mavlink_enums import (
+    ArduMode,
     MavAutopilot,
     MavCmd,
     MavFrame,
@@ -70,7 +71,6 @@ _VEHICLES = {
     "boat": (MavType.SURFACE_BOAT, "ArduRover"),
     "plane": (MavType.FIXED_WING, "ArduPlane"),
 }
-_INITIALISING = 16  # ArduRover and ArduPlane Mode::Number::INITIALISING
 
 
 @dataclass(frozen=True)
@@ -311,7 +311,7 @@ class MockAutopilot:
                     else (mavlink2.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 0, mavlink2.MAV_STATE_STANDBY)
                 )
                 if self.booting:
-                    custom, status = _INITIALISING, mavlink2.MAV_STATE_CALIBRATING
+                    custom, status = ArduMode.INITIALISING, mavlink2.MAV_STATE_CALIBRATING
                 hb = mavlink2.MAVLink_heartbeat_message(
                     self.mav_type, MavAutopilot.ARDUPILOTMEGA, base, custom, status, 3
                 )

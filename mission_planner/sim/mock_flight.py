@@ -23,7 +23,7 @@ from typing import Any
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
 from mission_planner.errors import MissionPlannerError
-from mission_planner.mission.mavlink_enums import MavCmd
+from mission_planner.mission.mavlink_enums import ArduMode, MavCmd
 from mission_planner.mission.types import Mission, MissionItem
 from mission_planner.sim.local_frame import LocalProjection
 from mission_planner.sim.mock_params import MockParams
@@ -31,7 +31,7 @@ from mission_planner.sim.vehicle import SimParams, SimVehicle
 
 __all__ = ["AUTO", "FlightSim", "MockFlight"]
 
-AUTO = 10  # ArduRover and ArduPlane custom mode numbers
+AUTO = ArduMode.AUTO
 _MODES = {
     "boat": {0: "MANUAL", 4: "HOLD", 10: "AUTO", 11: "RTL", 15: "GUIDED"},
     "plane": {0: "MANUAL", 10: "AUTO", 11: "RTL", 12: "LOITER", 15: "GUIDED"},

@@ -14,6 +14,7 @@ import json
 from pathlib import Path
 
 import numpy as np
+import shapely
 
 from mission_planner.flown.legs import MissionGeometry
 from mission_planner.flown.track import FlownTrack, ToXY
@@ -55,8 +56,6 @@ def pass_cross_track_m(
     The same measure for a recorded and a simulated track, so the two compare fairly
     (``MissionGeometry.cross_track`` needs the leg of every sample, which a file lacks).
     """
-    import shapely
-
     k = geometry.pass_index(track.seq)
     out = {}
     for run in geometry.passes:
