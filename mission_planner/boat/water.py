@@ -57,6 +57,9 @@ class Water:
     routing: Polygon = field(repr=False)
     unreachable: tuple[UnreachableWater, ...]
 
+    def __post_init__(self) -> None:
+        shapely.prepare(self.safe)  # every transit priced is checked against it: 2x faster
+
     def inside(self, xy: np.ndarray) -> np.ndarray:
         """Which points (n, 2) lie in safe water."""
         xy = np.asarray(xy, dtype=float).reshape(-1, 2)

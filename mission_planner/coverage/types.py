@@ -7,6 +7,7 @@ only at the user and MAVLink boundaries. This module imports no algorithm module
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -191,10 +192,40 @@ class Path:
         for run_kind, segs in self.runs() if kind is not None else [(None, self.segments)]:
             if kind is not None and run_kind != kind:
                 continue
-            pts = [sample_segment(segs[0], spacing_m)]
-            pts += [sample_segment(s, spacing_m)[1:] for s in segs[1:]]
-            lines.append(np.concatenate(pts))
+            lines.append(sample_run(segs, spacing_m))
         return lines
+
+
+def sample_run(segments: Sequence[Segment], spacing_m: float) -> np.ndarray:
+    """Poses (N, 3) every <= ``spacing_m`` along consecutive segments, all in one go.
+
+    The same points as each segment's ``sample_segment``, the shared ends once. Safety checks
+    sample every transit priced at 1 m (issue 19's profile: a third of a boat plan's pricing
+    went on the per-segment calls), so this is vectorised over the segments.
+    """
+    rows = np.array([_sample_row(s) for s in segments], dtype=float).reshape(-1, 6)
+    x0, y0, h0, length, radius, turn = rows.T
+    steps = np.maximum(1, np.ceil(length / spacing_m)).astype(np.int64)
+    first = np.zeros(len(rows), dtype=np.int64)
+    first[1:] = 1  # a later segment's start is the earlier one's end
+    counts = steps + 1 - first
+    seg = np.repeat(np.arange(len(rows)), counts)
+    offsets = np.cumsum(counts) - counts
+    j = np.arange(int(counts.sum())) - offsets[seg] + first[seg]
+    s = length[seg] * (j / steps[seg])
+    h, r, d = h0[seg], radius[seg], turn[seg]
+    arc = r > 0
+    phi = np.where(arc, h + d * s / np.where(arc, r, 1.0), h)
+    x = np.where(arc, x0[seg] - d * r * np.sin(h) + d * r * np.sin(phi), x0[seg] + s * np.cos(h))
+    y = np.where(arc, y0[seg] + d * r * np.cos(h) - d * r * np.cos(phi), y0[seg] + s * np.sin(h))
+    return np.stack([x, y, phi], axis=-1)
+
+
+def _sample_row(seg: Segment) -> tuple[float, ...]:
+    p = seg.start
+    if isinstance(seg, Arc):
+        return (p.x_m, p.y_m, p.heading_rad, seg.length_m, seg.radius_m, float(seg.turn))
+    return (p.x_m, p.y_m, p.heading_rad, seg.length_m, 0.0, 0.0)
 
 
 def sample_segment(seg: Segment, spacing_m: float) -> np.ndarray:

@@ -1,0 +1,23 @@
+"""Path sampling: the vectorised run sampler gives each segment's own points."""
+
+import numpy as np
+
+from mission_planner.coverage.dubins import dubins_paths
+from mission_planner.coverage.types import Pose, sample_run, sample_segment
+
+
+def test_a_run_is_sampled_as_its_segments_are_with_shared_ends_once():
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        a = Pose(*rng.uniform(-200, 200, 2), rng.uniform(-4, 4))
+        b = Pose(*rng.uniform(-200, 200, 2), rng.uniform(-4, 4))
+        for _, segments in dubins_paths(a, b, float(rng.uniform(2, 40))):
+            for spacing in (0.7, 10.0):
+                one_by_one = [sample_segment(segments[0], spacing)]
+                one_by_one += [sample_segment(s, spacing)[1:] for s in segments[1:]]
+                expected = np.concatenate(one_by_one)
+                got = sample_run(segments, spacing)
+                assert got.shape == expected.shape
+                np.testing.assert_allclose(got, expected, atol=1e-9)
+                gaps = np.hypot(*np.diff(got[:, :2], axis=0).T)
+                assert gaps.max() <= spacing + 1e-9
