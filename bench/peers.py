@@ -69,6 +69,7 @@ def run(
         time_limit_s=limit,
         coverage_target=target,
         finish=finish,
+        vehicle="plane",
     )
     wall = time.perf_counter() - t0
     s = result.summary

@@ -20,7 +20,12 @@ def plan_case(lake: str, swath: float, radius: float, solver: str, time_limit: f
 
     t0 = time.perf_counter()
     result = plan(
-        lake, swath_width=swath, turn_radius=radius, solver=solver, time_limit_s=time_limit
+        lake,
+        swath_width=swath,
+        turn_radius=radius,
+        solver=solver,
+        time_limit_s=time_limit,
+        vehicle="plane",
     )
     s = result.summary
     return {

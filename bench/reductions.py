@@ -45,6 +45,7 @@ def run_case(field: str, swath: float, radius: float, graph: str, solver: str, l
             graph=graph,
             solver=solver,
             time_limit_s=limit,
+            vehicle="plane",
         )
     except Exception as exc:  # an infeasible reduction is a result, shown as such
         return row | {"error": f"{type(exc).__name__}: {exc}"}

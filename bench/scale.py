@@ -28,6 +28,7 @@ def case(swath: float, radius: float, limit: float, dense_max: int | None) -> di
         turn_radius=radius,
         time_limit_s=limit,
         dense_max_passes=DENSE_MAX_PASSES if dense_max is None else dense_max,
+        vehicle="plane",
     )
     s = result.summary
     transit, bound = s["transit_length_m"], s["lower_bound_m"]

@@ -16,7 +16,7 @@ from mission_planner.coverage.solvers import SOLVERS
 from mission_planner.coverage.types import FINISHES
 from mission_planner.defaults import CLUSTERING, DEFAULT_SHORE_MARGIN_M
 from mission_planner.errors import InvalidOption, MissionPlannerError
-from mission_planner.mission import MISSION_SUFFIXES, get_profile, mission_file_text
+from mission_planner.mission import MISSION_SUFFIXES, mission_file_text
 
 __all__ = ["build_parser", "main"]
 
@@ -185,7 +185,6 @@ def _run_plan(args: argparse.Namespace) -> int:
 
     progress = None if args.quiet else StageReporter()
 
-    speed = args.speed if args.speed is not None else get_profile(args.vehicle).speed_m_s
     result = plan(
         args.lake,
         swath_width=args.swath_width,
@@ -197,7 +196,7 @@ def _run_plan(args: argparse.Namespace) -> int:
         time_limit_s=args.time_limit,
         seed=args.seed,
         iterations=args.iterations,
-        speed_m_s=speed,
+        speed_m_s=args.speed,
         vehicles=args.vehicles,
         clustering=args.clustering,
         coverage_target=args.coverage_target,

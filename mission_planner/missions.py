@@ -17,13 +17,13 @@ per vehicle too, and ``vehicle_parameters``).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
 from mission_planner.coverage.types import Path
-from mission_planner.errors import UnsafePlan
+from mission_planner.errors import InvalidOption, UnsafePlan
 from mission_planner.mission import (
     Mission,
     ToLonLat,
@@ -49,11 +49,12 @@ __all__ = [
 class MissionOptions:
     """How a plan becomes MAVLink missions (the ``plan`` command's mission options).
 
-    None means the vehicle profile's value. ``split`` (or a ``max_length_m``) makes sorties
-    from and back to the launch point, each within the item limit.
+    ``vehicle``, ``speed_m_s`` and ``turn_radius_m`` None mean the plan's own; any other None
+    means the vehicle profile's value. ``split`` (or a ``max_length_m``) makes sorties from
+    and back to the launch point, each within the item limit.
     """
 
-    vehicle: str = "boat"
+    vehicle: str | None = None
     max_items: int | None = None
     arc_tolerance_m: float = 0.3
     camera_trigger_m: float | None = None
@@ -87,6 +88,7 @@ class PlannedMissions:
 
 def plan_missions(result: Any, options: MissionOptions) -> PlannedMissions:
     """The missions of ``result`` (a Plan) as ``options`` ask, checked; raises UnsafePlan."""
+    options = _for_plan(result, options)
     start = result.tours[0].start
     lon, lat = result.area.to_lonlat(np.array([start.x_m]), np.array([start.y_m]))
     home = (float(lon[0]), float(lat[0]))
@@ -106,6 +108,25 @@ def plan_missions(result: Any, options: MissionOptions) -> PlannedMissions:
     return PlannedMissions(tuple(missions), summary)
 
 
+def _for_plan(result: Any, options: MissionOptions) -> MissionOptions:
+    """The options with the plan's vehicle, speed and turn radius where they say None; a
+    mission for another vehicle than the plan's is refused (a plane's plan may cross land)."""
+    planned = result.summary["vehicle"]
+    if options.vehicle not in (None, planned):
+        raise InvalidOption(
+            f"a {planned} plan cannot become {options.vehicle} missions: plan it again with "
+            f"vehicle={options.vehicle!r}"
+        )
+    return replace(
+        options,
+        vehicle=planned,
+        speed_m_s=result.summary["speed_m_s"] if options.speed_m_s is None else options.speed_m_s,
+        turn_radius_m=(
+            result.turn_radius_m if options.turn_radius_m is None else options.turn_radius_m
+        ),
+    )
+
+
 def vehicle_missions(
     path: Path,
     to_lonlat: ToLonLat,
@@ -119,6 +140,8 @@ def vehicle_missions(
     ``transit(from_xy, to_xy) -> (k, 2)`` routes a sortie's way out and back; without it they
     are straight lines, which suits a free plane only (a boat's are checked and refused).
     """
+    if options.vehicle is None:
+        raise InvalidOption("MissionOptions.vehicle is needed to build a mission without a plan")
     profile = get_profile(
         options.vehicle,
         speed_m_s=options.speed_m_s,

@@ -115,8 +115,10 @@ def plan(
     thesis 4.4), every vehicle leaving from and returning to the start; ``dense_max_passes``
     (above it the lake is solved in spatial parts, linear memory).
 
-    ``vehicle`` "plane" is the thesis model (transits may cross land); "boat" keeps the whole
-    path ``shore_margin_m`` inside the shoreline (see :mod:`mission_planner.boat`). A plane's
+    ``vehicle`` (required, as there is no neutral default) "plane" is the thesis model
+    (transits may cross land); "boat" keeps the whole path ``shore_margin_m`` inside the
+    shoreline (see :mod:`mission_planner.boat`). ``speed_m_s`` defaults to the vehicle
+    profile's cruise speed, as on the command line. A plane's
     ``fence`` (lon/lat GeoJSON) is an area the whole path must stay inside. A path that leaves
     its limit raises :class:`UnsafePlan`.
 

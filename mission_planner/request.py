@@ -20,6 +20,7 @@ from mission_planner.coverage.trim import check_coverage_target
 from mission_planner.coverage.types import FINISHES
 from mission_planner.defaults import CLUSTERING, DEFAULT_SHORE_MARGIN_M
 from mission_planner.errors import InvalidOption
+from mission_planner.mission.profiles import PROFILES
 
 __all__ = ["VEHICLES", "PlanRequest"]
 
@@ -29,7 +30,12 @@ VEHICLES = ("plane", "boat")
 
 @dataclass(frozen=True)
 class PlanRequest:
-    """What to plan (metres, seconds, degrees as documented on :func:`planner.plan`)."""
+    """What to plan (metres, seconds, degrees as documented on :func:`planner.plan`).
+
+    ``vehicle`` has no default: a plane's transits may cross land, a boat's never do, and a
+    library default that differs from the CLI's gave two plans for one command line. The
+    speed defaults to that vehicle's profile, as on the command line.
+    """
 
     swath_width: float
     turn_radius: float
@@ -40,11 +46,11 @@ class PlanRequest:
     time_limit_s: float = 10.0
     seed: int = 0
     iterations: int | None = None
-    speed_m_s: float = 2.0
+    speed_m_s: float | None = None
     vehicles: int = 1
     clustering: str = "route"
     dense_max_passes: int = DENSE_MAX_PASSES
-    vehicle: str = "plane"
+    vehicle: str | None = None
     shore_margin_m: float = DEFAULT_SHORE_MARGIN_M
     coverage_target: float = 1.0
     stagger_s: float = 0.0
@@ -52,6 +58,12 @@ class PlanRequest:
     finish: str = "start"
 
     def __post_init__(self) -> None:
+        if self.vehicle not in VEHICLES:
+            raise InvalidOption(
+                f"vehicle must be 'plane' or 'boat' (there is no default), got {self.vehicle!r}"
+            )
+        if self.speed_m_s is None:
+            object.__setattr__(self, "speed_m_s", PROFILES[self.vehicle].speed_m_s)
         for ok, message in self._value_checks():
             if not ok:
                 raise InvalidOption(message)
@@ -95,10 +107,6 @@ class PlanRequest:
             (
                 self.finish in FINISHES,
                 f"--finish must be one of {', '.join(FINISHES)}, got {self.finish!r}",
-            ),
-            (
-                self.vehicle in VEHICLES,
-                f"vehicle must be 'plane' or 'boat', got {self.vehicle!r}",
             ),
         ]
 

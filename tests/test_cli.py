@@ -22,8 +22,8 @@ FAST = [
     "60",
     "--turn-radius",
     "25",
-    "--time-limit",
-    "1",
+    "--iterations",
+    "300",
     "--quiet",
 ]
 

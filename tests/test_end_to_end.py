@@ -23,7 +23,7 @@ def test_plan_upload_download_round_trip(tmp_path, capsys, vehicle):
     else:
         args = ["plan", str(GEODATA / "thesis_two_holes.geojson"), "--swath-width", "10"]
         args += ["--turn-radius", "15"]
-    args += ["--time-limit", "1", "--quiet", "--out", str(out)]
+    args += ["--iterations", "300", "--quiet", "--out", str(out)]
     assert main([*args, "--vehicle", vehicle]) == 0
     capsys.readouterr()
     planned = read_mission(out / "mission.plan")
@@ -60,7 +60,7 @@ def test_too_many_items_is_refused_before_any_file(tmp_path, capsys):
         "--turn-radius",
         "8",
     ]
-    args += ["--time-limit", "1", "--quiet", "--out", str(out), "--max-items", "50"]
+    args += ["--iterations", "300", "--quiet", "--out", str(out), "--max-items", "50"]
     assert main(args) == 2
     err = capsys.readouterr().err
     assert "50" in err and len(err.strip().splitlines()) == 1

@@ -29,9 +29,9 @@ def _outside(result, fence) -> int:
 def test_transits_stay_inside_the_fence():
     area = area_from_metres(LAKE)
     fence = load_fence(geojson_from_metres(FENCE), area)
-    free = plan(area, time_limit_s=2, **ARGS)
+    free = plan(area, iterations=300, **ARGS)
     assert _outside(free, fence) > 0  # without the fence the tour hops across the land
-    fenced = plan(area, time_limit_s=2, fence=geojson_from_metres(FENCE), **ARGS)
+    fenced = plan(area, iterations=300, fence=geojson_from_metres(FENCE), **ARGS)
     assert _outside(fenced, fence) == 0
     assert fenced.summary["inside_fence_fraction"] == 1.0
     assert fenced.summary["coverage_fraction"] >= 0.9999
@@ -41,7 +41,7 @@ def test_transits_stay_inside_the_fence():
 def test_a_fence_that_cuts_the_lake_is_refused():
     area = area_from_metres(LAKE)
     with pytest.raises(InfeasiblePlan, match="cuts the lake"):
-        plan(area, time_limit_s=1, fence=geojson_from_metres(box(-50, -50, 500, 1050)), **ARGS)
+        plan(area, iterations=300, fence=geojson_from_metres(box(-50, -50, 500, 1050)), **ARGS)
 
 
 def test_a_boat_needs_no_fence():
@@ -56,7 +56,7 @@ def test_cli_fence_is_printed_and_a_bad_file_exits_2(tmp_path, capsys):
     fence = tmp_path / "fence.geojson"
     fence.write_text(json.dumps(geojson_from_metres(FENCE)))
     args = ["plan", str(lake), "--vehicle", "plane", "--swath-width", "50", "--turn-radius", "15"]
-    args += ["--angle", "0", "--time-limit", "1", "--quiet"]  # compass: passes north-south
+    args += ["--angle", "0", "--iterations", "300", "--quiet"]  # compass: passes north-south
     assert main([*args, "--fence", str(fence), "--out", str(tmp_path / "o")]) == 0
     assert "inside fence         100.000 % of the path" in capsys.readouterr().out
     assert (

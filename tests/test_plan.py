@@ -36,7 +36,11 @@ def _check_plan(result, swath, radius):
 def test_sample_lakes_plan_and_verify(name):
     swath, radius = (60.0, 25.0) if name == "sample_lake" else (10.0, 15.0)
     result = plan(
-        GEODATA / f"{name}.geojson", swath_width=swath, turn_radius=radius, time_limit_s=1.0
+        GEODATA / f"{name}.geojson",
+        swath_width=swath,
+        turn_radius=radius,
+        iterations=300,
+        vehicle="plane",
     )
     _check_plan(result, swath, radius)
 
@@ -47,7 +51,8 @@ def test_fixed_angle_gives_passes_in_that_direction():
         swath_width=60,
         turn_radius=25,
         angle_deg=30.0,
-        time_limit_s=1.0,
+        iterations=300,
+        vehicle="plane",
     )
     for p in result.passes[:5]:
         h = math.degrees(p.heading_up_rad) % 180.0
@@ -68,7 +73,8 @@ def test_start_point_is_used():
         swath_width=60,
         turn_radius=25,
         start_lonlat=(-81.40, 34.245),
-        time_limit_s=1.0,
+        iterations=300,
+        vehicle="plane",
     )
     lon, lat = result.area.to_lonlat([result.path.start.x_m], [result.path.start.y_m])
     assert (lon[0], lat[0]) == pytest.approx((-81.40, 34.245), abs=1e-9)
@@ -76,7 +82,7 @@ def test_start_point_is_used():
 
 def test_plan_accepts_geojson_dict():
     data = json.loads((GEODATA / "thesis_wrap.geojson").read_text())
-    result = plan(data, swath_width=10, turn_radius=15, time_limit_s=1.0)
+    result = plan(data, swath_width=10, turn_radius=15, iterations=300, vehicle="plane")
     assert result.summary["passes"] > 0
 
 
@@ -94,7 +100,7 @@ def test_plan_accepts_geojson_dict():
 )
 def test_bad_parameters(kwargs, message):
     with pytest.raises(InvalidOption, match=message):
-        plan(GEODATA / "sample_lake.geojson", **kwargs)
+        plan(GEODATA / "sample_lake.geojson", vehicle="plane", **kwargs)
 
 
 @pytest.mark.parametrize(
@@ -104,21 +110,40 @@ def test_bad_parameters(kwargs, message):
         ({"vehicle": "boat", "turn_radius": 0.0}, "must be > 0 m for a boat"),
         ({"graph": "specified", "vehicles": 2}, "apply to one vehicle"),
         ({"vehicle": "submarine"}, "'plane' or 'boat'"),
+        ({"vehicle": None}, "there is no default"),
     ],
 )
 def test_option_combinations_are_refused_before_the_lake_is_even_read(kwargs, message):
     """The lake file does not exist: the refusal comes first, before any work."""
-    options = {"swath_width": 60.0, "turn_radius": 10.0} | kwargs
+    options = {"swath_width": 60.0, "turn_radius": 10.0, "vehicle": "plane"} | kwargs
     with pytest.raises(InvalidOption, match=message):
         plan(GEODATA / "nope.geojson", **options)
 
 
+def test_speed_defaults_to_the_vehicle_profile_as_on_the_command_line():
+    from mission_planner.mission import get_profile
+    from mission_planner.request import PlanRequest
+
+    for vehicle in ("plane", "boat"):
+        request = PlanRequest(swath_width=60, turn_radius=25, vehicle=vehicle)
+        assert request.speed_m_s == get_profile(vehicle).speed_m_s
+    assert (
+        PlanRequest(swath_width=60, turn_radius=25, vehicle="boat", speed_m_s=1.5).speed_m_s == 1.5
+    )
+
+
 def test_missing_file():
     with pytest.raises(InvalidGeometry, match="no such file"):
-        plan(GEODATA / "nope.geojson", swath_width=60, turn_radius=10)
+        plan(GEODATA / "nope.geojson", swath_width=60, turn_radius=10, vehicle="plane")
 
 
 def test_real_lake_murray_at_thesis_swath():
     """Lake Murray, full 13,500-vertex outline, at the thesis's 285 m swath."""
-    result = plan(shared_lake("lake_murray_sc"), swath_width=285, turn_radius=30, time_limit_s=5.0)
+    result = plan(
+        shared_lake("lake_murray_sc"),
+        swath_width=285,
+        turn_radius=30,
+        iterations=300,
+        vehicle="plane",
+    )
     _check_plan(result, 285.0, 30.0)

@@ -17,8 +17,8 @@ BOAT = [
     "60",
     "--turn-radius",
     "10",
-    "--time-limit",
-    "1",
+    "--iterations",
+    "300",
     "--max-items",
     "3000",
 ]

@@ -39,7 +39,7 @@ def _assert_in_safe_water(result, margin=MARGIN):
 def test_an_island_on_a_pass_line_is_driven_around_not_through():
     island = Point(500, 200).buffer(60)
     area = area_from_metres(box(0, 0, 1000, 400).difference(island))
-    result = plan(area, swath_width=40, turn_radius=10, angle_deg=0, vehicle="boat", time_limit_s=2)
+    result = plan(area, swath_width=40, turn_radius=10, angle_deg=0, vehicle="boat", iterations=300)
     _assert_in_safe_water(result)
     check_path(result.path, 10.0, tol_m=1e-5)
     check_tour_visits_every_pass(result.tour, result.passes)
@@ -66,7 +66,7 @@ def test_an_arm_narrower_than_twice_the_margin_is_reported_unreachable():
         turn_radius=10,
         vehicle="boat",
         start_lonlat=(float(lon[0]), float(lat[0])),
-        time_limit_s=2,
+        iterations=300,
     )
     _assert_in_safe_water(result)
     unreachable = result.summary["unreachable"]
@@ -80,8 +80,8 @@ def test_an_arm_narrower_than_twice_the_margin_is_reported_unreachable():
 
 
 def test_plane_plans_are_unchanged_by_the_boat_model(sample_lake):
-    boat = plan(sample_lake, swath_width=120, turn_radius=15, vehicle="boat", time_limit_s=1)
-    plane = plan(sample_lake, swath_width=120, turn_radius=15, vehicle="plane", time_limit_s=1)
+    boat = plan(sample_lake, swath_width=120, turn_radius=15, vehicle="boat", iterations=300)
+    plane = plan(sample_lake, swath_width=120, turn_radius=15, vehicle="plane", iterations=300)
     assert "inside_safe_water_fraction" not in plane.summary
     assert plane.summary["coverage_fraction"] >= 0.9999
     # staying in the water costs length: never less than the thesis model's plan
@@ -110,7 +110,7 @@ def test_boat_plan_on_every_shared_lake_stays_in_safe_water(name):
     coarse = shapely.simplify(area.polygon, tolerance, preserve_topology=True)
     parts = [g for g in shapely.get_parts(coarse) if isinstance(g, Polygon) and g.area > 0]
     area = dataclasses.replace(area, polygon=MultiPolygon(parts))
-    result = plan(area, swath_width=swath, turn_radius=10, vehicle="boat", time_limit_s=2)
+    result = plan(area, swath_width=swath, turn_radius=10, vehicle="boat", iterations=300)
     _assert_in_safe_water(result)
     check_path(result.path, 10.0, tol_m=1e-5)
     assert result.summary["reachable_coverage_fraction"] >= 0.99

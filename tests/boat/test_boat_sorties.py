@@ -27,12 +27,12 @@ from mission_planner.planner import plan
 from tests.conftest import GEODATA
 
 SAMPLE = GEODATA / "sample_lake.geojson"
-ARGS = ["--vehicle", "boat", "--swath-width", "60", "--turn-radius", "25", "--time-limit", "1"]
+ARGS = ["--vehicle", "boat", "--swath-width", "60", "--turn-radius", "25", "--iterations", "300"]
 
 
 @pytest.fixture(scope="module")
 def boat_plan():
-    return plan(SAMPLE, swath_width=60, turn_radius=25, time_limit_s=1.0, vehicle="boat")
+    return plan(SAMPLE, swath_width=60, turn_radius=25, iterations=300, vehicle="boat")
 
 
 def _launch(result):
@@ -61,6 +61,7 @@ def test_straight_sortie_legs_would_cross_an_island_and_are_refused(boat_plan):
         profile,
         home_lonlat=_launch(boat_plan),
         transit="straight",
+        max_length_m=8000.0,  # a dozen sorties: some way out or back passes the island
     )
     by_water = split_mission(
         boat_plan.path,
@@ -68,6 +69,7 @@ def test_straight_sortie_legs_would_cross_an_island_and_are_refused(boat_plan):
         profile,
         home_lonlat=_launch(boat_plan),
         transit=boat_plan.transits.polyline,
+        max_length_m=8000.0,
     )
     lake = boat_plan.area.polygon
     over_land = [
@@ -101,7 +103,7 @@ def test_the_library_routes_a_boats_sorties_by_water_whatever_the_caller(boat_pl
 
 def test_a_boat_finishing_anywhere_stays_in_the_water_and_ends_at_its_last_pass():
     result = plan(
-        SAMPLE, swath_width=60, turn_radius=25, time_limit_s=1.0, vehicle="boat", finish="anywhere"
+        SAMPLE, swath_width=60, turn_radius=25, iterations=300, vehicle="boat", finish="anywhere"
     )
     s = result.summary
     assert s["inside_safe_water_fraction"] == 1.0 and s["finish"] == "anywhere"
@@ -109,3 +111,13 @@ def test_a_boat_finishing_anywhere_stays_in_the_water_and_ends_at_its_last_pass(
     end = result.passes[last.pass_index].exit(last.reverse)
     assert np.hypot(result.path.end.x_m - end.x_m, result.path.end.y_m - end.y_m) < 1e-6
     assert s["transit_length_m"] == pytest.approx(result.path.transit_length_m)
+
+
+def test_missions_are_for_the_plans_own_vehicle(boat_plan):
+    """MissionOptions() takes the plan's vehicle and turn radius; another vehicle is refused."""
+    from mission_planner.errors import InvalidOption
+
+    (planned,) = plan_missions(boat_plan, MissionOptions(max_items=3000)).missions
+    assert planned.mission.vehicle == "boat"
+    with pytest.raises(InvalidOption, match="a boat plan cannot become plane missions"):
+        plan_missions(boat_plan, MissionOptions(vehicle="plane"))

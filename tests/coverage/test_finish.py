@@ -34,8 +34,8 @@ def test_open_problem_returns_for_free_and_its_optimum_is_shorter():
     opened = build_problem(passes, (-50.0, -50.0), 15.0, closed=False)
     assert np.all(opened.weights[1:, 0] == 0.0) and np.all(closed.weights[1:, 0] > 0.0)
     np.testing.assert_array_equal(opened.weights[:, 1:], closed.weights[:, 1:])
-    best_closed = solve(closed, "exact", time_limit_s=20)
-    best_open = solve(opened, "exact", time_limit_s=20)
+    best_closed = solve(closed, "exact", time_limit_s=20, iterations=300)
+    best_open = solve(opened, "exact", time_limit_s=20, iterations=300)
     assert best_closed.status == best_open.status == "optimal"
     # the open optimum is the closed optimum less its last leg at most, never more
     last_leg = closed.weights[best_closed.tour[-1], 0]
@@ -49,7 +49,7 @@ def test_open_problem_returns_for_free_and_its_optimum_is_shorter():
 
 @pytest.mark.parametrize("dense_max_passes", [4000, 12])
 def test_plan_finishing_anywhere_ends_at_its_last_pass(dense_max_passes):
-    kwargs = {"swath_width": 60.0, "turn_radius": 25.0, "time_limit_s": 1.0}
+    kwargs = {"swath_width": 60.0, "turn_radius": 25.0, "vehicle": "plane", "iterations": 300}
     kwargs["dense_max_passes"] = dense_max_passes
     closed = plan(SAMPLE, **kwargs)
     opened = plan(SAMPLE, finish="anywhere", **kwargs)
@@ -76,13 +76,13 @@ def test_plan_finishing_anywhere_ends_at_its_last_pass(dense_max_passes):
 )
 def test_bad_finish_is_refused(kwargs, message):
     with pytest.raises(InvalidOption, match=message):
-        plan(SAMPLE, swath_width=60, turn_radius=25, **kwargs)
+        plan(SAMPLE, swath_width=60, turn_radius=25, vehicle="plane", **kwargs)
 
 
 def test_cli_plane_finishing_anywhere_holds_where_it_ends(tmp_path, capsys):
     out = tmp_path / "o"
     args = ["plan", str(SAMPLE), "--vehicle", "plane", "--swath-width", "60"]
-    args += ["--turn-radius", "25", "--time-limit", "1", "--quiet", "--json"]
+    args += ["--turn-radius", "25", "--iterations", "300", "--quiet", "--json"]
     assert main([*args, "--finish", "anywhere", "--end", "hold", "--out", str(out)]) == 0
     summary = json.loads(capsys.readouterr().out.split("\nwrote")[0])
     assert summary["finish"] == "anywhere"

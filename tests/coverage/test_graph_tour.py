@@ -65,7 +65,7 @@ def test_tour_path_is_continuous_and_drives_each_pass_once():
     passes = _passes(6)
     start = (-30.0, -40.0)
     problem = build_problem(passes, start, 12.0)
-    solution = solve(problem, "ortools", time_limit_s=1.0)
+    solution = solve(problem, "ortools", iterations=30)
     tour = Tour(Pose(*start, 0.0), steps_from_tour(solution.tour), solution.cost)
     path = tour_to_path(tour, passes, 12.0)
     check_tour_visits_every_pass(tour, passes)
@@ -83,7 +83,7 @@ def test_boustrophedon_order_is_found_for_wide_passes():
     # passes 40 m apart with a 15 m radius: the optimal tour alternates directions (U-turns)
     passes = _passes(5, spacing=40.0)
     problem = build_problem(passes, (0.0, -10.0), 15.0)
-    solution = solve(problem, "ortools", time_limit_s=1.0)
+    solution = solve(problem, "ortools", iterations=30)
     steps = steps_from_tour(solution.tour)
     reverses = [s.reverse for s in steps]
     assert all(a != b for a, b in itertools.pairwise(reverses))

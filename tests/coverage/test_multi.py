@@ -212,7 +212,7 @@ def test_route_clustering_makespan_falls_with_more_vehicles():
             k,
             problem=problem,
             tour=tour,
-            time_limit_s=1.0,
+            iterations=30,
             executor=SERIAL,
         )
         _check_multi(result, passes, start)
@@ -230,7 +230,7 @@ def test_route_clustering_makespan_falls_with_more_vehicles():
 def test_route_clustering_solves_its_own_tour_when_not_given_one():
     passes = _field(9)
     start = (150.0, -80.0)
-    result = route_clustering(passes, start, RADIUS, 3, time_limit_s=0.6, executor=SERIAL)
+    result = route_clustering(passes, start, RADIUS, 3, iterations=30, executor=SERIAL)
     _check_multi(result, passes, start)
     assert set(result.timings_s) >= {"solve", "split", "reoptimise", "path"}
     assert result.base_tour_length_m is not None
@@ -280,7 +280,7 @@ def test_route_clustering_of_a_lake_above_the_dense_limit_solves_in_parts(monkey
         RADIUS,
         2,
         solver="native",
-        time_limit_s=2.0,
+        iterations=30,
         executor=SERIAL,
         dense_max_passes=limit,
     )
@@ -299,10 +299,10 @@ def test_route_clustering_cuts_a_tour_of_a_reduced_graph():
     passes = _field(12)
     start = (-40.0, -50.0)
     problem = reduce(build_problem(passes, start, RADIUS), "alternating")
-    solution = solve(problem, "ortools", time_limit_s=1.0)
+    solution = solve(problem, "ortools", iterations=30)
     tour = Tour(Pose(*start, 0.0), steps_from_tour(solution.tour), solution.cost)
     result = route_clustering(
-        passes, start, RADIUS, 3, problem=problem, tour=tour, time_limit_s=1.0, executor=SERIAL
+        passes, start, RADIUS, 3, problem=problem, tour=tour, iterations=30, executor=SERIAL
     )
     _check_multi(result, passes, start)
     assert result.makespan_m < (solution.cost + sum(p.length_m for p in passes)) / 2
@@ -355,7 +355,7 @@ def test_area_clusters_are_balanced():
     # the estimate's least longest group beats equal numbers of passes per boat
     naive = [tuple(range(i, i + 10)) for i in (0, 10, 20)]
     assert max(estimates) <= max(group_estimates(passes, start, RADIUS, naive)) + 1e-6
-    result = area_clustering(passes, start, RADIUS, 3, time_limit_s=1.0, executor=SERIAL)
+    result = area_clustering(passes, start, RADIUS, 3, iterations=30, executor=SERIAL)
     _check_multi(result, passes, start)
     lengths = [v.total_length_m for v in result.vehicles]
     assert max(lengths) <= 1.2 * min(lengths)
@@ -365,7 +365,7 @@ def test_area_clustering_one_vehicle_is_one_tour_over_everything():
     passes = _field(10)
     start = (-40.0, -50.0)
     _, _, path = _single(passes, start)
-    result = area_clustering(passes, start, RADIUS, 1, time_limit_s=1.0, executor=SERIAL)
+    result = area_clustering(passes, start, RADIUS, 1, iterations=30, executor=SERIAL)
     _check_multi(result, passes, start)
     assert result.makespan_m == pytest.approx(path.length_m, rel=0.01)
 
@@ -386,7 +386,7 @@ def test_every_vehicle_share_together_covers_a_lake():
     swath = 60.0
     area, passes, start = _sample_lake_passes(swath)
     for method in ("route", "area"):
-        result = plan_vehicles(method, passes, start, RADIUS, 2, time_limit_s=1.0, executor=SERIAL)
+        result = plan_vehicles(method, passes, start, RADIUS, 2, iterations=30, executor=SERIAL)
         _check_multi(result, passes, start)
         union = Path(tuple(s for v in result.vehicles for s in v.path.segments))
         covered, _ = coverage_fraction(area.polygon, union, swath)
@@ -407,7 +407,7 @@ def test_more_vehicles_than_passes_leaves_the_rest_at_home():
     passes = _field(3)
     start = (0.0, -40.0)
     for method in ("route", "area"):
-        result = plan_vehicles(method, passes, start, RADIUS, 5, time_limit_s=0.3, executor=SERIAL)
+        result = plan_vehicles(method, passes, start, RADIUS, 5, iterations=30, executor=SERIAL)
         _check_multi(result, passes, start)
         assert len(result.vehicles) <= 3
 

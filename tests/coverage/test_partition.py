@@ -37,7 +37,7 @@ def test_parts_partition_the_passes(lake_passes):
 def test_tour_in_parts_is_a_valid_continuous_tour(lake_passes):
     start = (462200.0, 3789850.0)
     steps, _ = solve_in_parts(
-        lake_passes, start, 25.0, solver="ortools", time_limit_s=3.0, max_part=25
+        lake_passes, start, 25.0, solver="ortools", time_limit_s=10.0, iterations=30, max_part=25
     )
     tour = Tour(Pose(*start, 0.0), steps, 0.0)
     check_tour_visits_every_pass(tour, lake_passes)
@@ -76,9 +76,9 @@ def test_lower_bound_is_below_the_optimum(seed):
 
 def test_solve_tour_reports_a_bound_and_chooses_parts_above_the_limit(lake_passes):
     start = (462200.0, 3789850.0)
-    dense = solve_tour(lake_passes, start, 25.0, solver="ortools", time_limit_s=2.0)
+    dense = solve_tour(lake_passes, start, 25.0, solver="ortools", iterations=30)
     parts = solve_tour(
-        lake_passes, start, 25.0, solver="ortools", time_limit_s=2.0, dense_max_passes=10
+        lake_passes, start, 25.0, solver="ortools", iterations=30, dense_max_passes=10
     )
     assert dense.mode == "dense" and parts.mode == "parts"
     for solved in (dense, parts):

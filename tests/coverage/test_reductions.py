@@ -106,9 +106,17 @@ def test_bad_spec(spec, message):
 )
 def test_reduced_plans_stay_valid_and_no_shorter_than_complete(graph):
     field = GEODATA / "thesis_two_holes.geojson"
-    full = plan(field, swath_width=10, turn_radius=15, time_limit_s=2.0, angle_deg=0.0)
+    full = plan(
+        field, swath_width=10, turn_radius=15, iterations=300, angle_deg=0.0, vehicle="plane"
+    )
     reduced = plan(
-        field, swath_width=10, turn_radius=15, time_limit_s=2.0, angle_deg=0.0, graph=graph
+        field,
+        swath_width=10,
+        turn_radius=15,
+        iterations=300,
+        angle_deg=0.0,
+        graph=graph,
+        vehicle="plane",
     )
     assert reduced.summary["coverage_fraction"] >= 0.995
     assert reduced.summary["graph"] == graph

@@ -57,7 +57,8 @@ def _run(method: str, problem: GtspProblem, time_limit_s: float, seed: int = 0) 
         return native_solver.solve(
             problem, time_limit_s=10 * time_limit_s, seed=seed, max_iterations=NATIVE_ITERATIONS
         )
-    return solve(problem, method, time_limit_s=time_limit_s, seed=seed)
+    iterations = NATIVE_ITERATIONS if method == "exact" else None  # its native warm start
+    return solve(problem, method, time_limit_s=time_limit_s, seed=seed, iterations=iterations)
 
 
 def check_solution(problem: GtspProblem, sol: GtspSolution) -> None:
@@ -190,7 +191,7 @@ def test_native_reaches_the_known_optimum(name: str) -> None:
 def test_exact_proves_the_known_optimum(name: str) -> None:
     value, _ = _values()[name]
     problem = _instance(name)
-    sol = exact_solver.solve(problem, time_limit_s=20.0, seed=0)
+    sol = exact_solver.solve(problem, time_limit_s=20.0, seed=0, max_iterations=NATIVE_ITERATIONS)
     check_solution(problem, sol)
     assert sol.status == "optimal"
     assert sol.cost == value
@@ -202,7 +203,7 @@ def test_native_proves_small_instances_by_enumeration() -> None:
     sol = native_solver.solve(problem, time_limit_s=1.0)
     check_solution(problem, sol)
     assert sol.status == "optimal"
-    exact = exact_solver.solve(problem, time_limit_s=5.0)
+    exact = exact_solver.solve(problem, time_limit_s=5.0, max_iterations=NATIVE_ITERATIONS)
     assert sol.cost == exact.cost
 
 
@@ -268,11 +269,12 @@ def test_native_warm_start_is_never_worse_and_checked() -> None:
     assert warm.cost <= given + 1e-9
     assert sorted(problem.cluster_of()[warm.tour]) == list(range(40))
     # from a tour no move improves, the descent has nothing to do
-    best = native_solver.solve(problem, time_limit_s=2, seed=1)
-    again = solve(problem, "native", time_limit_s=0.5, initial=best.tour)
+    best = native_solver.solve(problem, time_limit_s=20, seed=1, max_iterations=NATIVE_ITERATIONS)
+    again = solve(problem, "native", time_limit_s=20, initial=best.tour, iterations=300)
     assert again.cost <= best.cost + 1e-9
     # solvers without a warm start ignore it
-    assert solve(problem, "ortools", time_limit_s=1, initial=best.tour).cost >= best.lower_bound
+    ortools = solve(problem, "ortools", time_limit_s=10, initial=best.tour, iterations=30)
+    assert ortools.cost >= best.lower_bound
     with pytest.raises(InvalidOption, match="visit each of the 40 clusters once"):
         native_solver.solve(problem, time_limit_s=1, initial=start[:-1])
     with pytest.raises(InvalidOption, match="visit each of the 40 clusters once"):

@@ -60,8 +60,15 @@ def test_a_lower_target_saves_more(sample):
 def test_target_one_leaves_the_passes_unchanged(sample):
     area, passes = sample
     assert trim_passes(passes, area.polygon, SWATH, RADIUS, 1.0) == passes
-    exact = plan(area, swath_width=SWATH, turn_radius=RADIUS, time_limit_s=0.5)
-    same = plan(area, swath_width=SWATH, turn_radius=RADIUS, time_limit_s=0.5, coverage_target=1)
+    exact = plan(area, swath_width=SWATH, turn_radius=RADIUS, iterations=300, vehicle="plane")
+    same = plan(
+        area,
+        swath_width=SWATH,
+        turn_radius=RADIUS,
+        iterations=300,
+        coverage_target=1,
+        vehicle="plane",
+    )
     assert same.passes == exact.passes
     assert "passes_untrimmed" not in same.summary and same.summary["coverage_target"] == 1.0
 
@@ -72,7 +79,7 @@ def test_invalid_targets_are_refused(sample, bad):
     with pytest.raises(InvalidOption, match="--coverage-target"):
         trim_passes(passes, area.polygon, SWATH, RADIUS, bad)
     with pytest.raises(InvalidOption, match="--coverage-target"):
-        plan(area, swath_width=SWATH, turn_radius=RADIUS, coverage_target=bad)
+        plan(area, swath_width=SWATH, turn_radius=RADIUS, coverage_target=bad, vehicle="plane")
 
 
 def test_cli_refuses_a_bad_target_in_one_line(tmp_path, capsys):
@@ -101,7 +108,13 @@ def test_no_spare_area_means_no_trim(sample):
 
 def test_planned_with_a_target_the_path_is_shorter_and_verified(sample):
     area, _ = sample
-    kw = {"swath_width": SWATH, "turn_radius": RADIUS, "time_limit_s": 1.0, "seed": 3}
+    kw = {
+        "swath_width": SWATH,
+        "turn_radius": RADIUS,
+        "vehicle": "plane",
+        "iterations": 300,
+        "seed": 3,
+    }
     exact = plan(area, **kw)
     cut = plan(area, coverage_target=0.995, **kw)
     s = cut.summary
@@ -120,9 +133,10 @@ def test_several_vehicles_get_the_trimmed_passes(sample):
         area,
         swath_width=SWATH,
         turn_radius=RADIUS,
-        time_limit_s=1.0,
+        iterations=300,
         vehicles=2,
         coverage_target=0.99,
+        vehicle="plane",
     )
     assert result.summary["coverage_fraction"] >= 0.99
     visited = sorted(s.pass_index for t in result.tours for s in t.steps)
@@ -132,7 +146,7 @@ def test_several_vehicles_get_the_trimmed_passes(sample):
 
 def test_a_real_lake_at_a_coarse_swath():
     lake = shared_lake("lake_monticello_sc")
-    kw = {"swath_width": 200.0, "turn_radius": 60.0, "time_limit_s": 1.0}
+    kw = {"swath_width": 200.0, "turn_radius": 60.0, "vehicle": "plane", "iterations": 300}
     exact = plan(lake, **kw)
     cut = plan(lake, coverage_target=0.995, **kw)
     assert cut.summary["coverage_fraction"] >= 0.995
@@ -144,7 +158,7 @@ def test_a_real_lake_at_a_coarse_swath():
 
 def test_passes_coverage_is_what_the_plan_verifies(sample):
     area, _ = sample
-    result = plan(area, swath_width=SWATH, turn_radius=RADIUS, time_limit_s=0.5)
+    result = plan(area, swath_width=SWATH, turn_radius=RADIUS, iterations=300, vehicle="plane")
     assert passes_coverage(result.passes, area.polygon, SWATH) == pytest.approx(
         result.summary["coverage_fraction"], abs=1e-9
     )

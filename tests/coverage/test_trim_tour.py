@@ -36,7 +36,7 @@ def slanted():
 def _first_round(field, passes, target=0.99):
     trimmer = Trimmer(passes, field, SWATH, RADIUS, target)
     trimmed, kept = trimmer.trim()
-    solved = solve_tour(trimmed, START, RADIUS, solver="native", time_limit_s=0.5, seed=1)
+    solved = solve_tour(trimmed, START, RADIUS, solver="native", iterations=300, seed=1)
     return trimmer, trimmed, kept, solved
 
 
@@ -105,7 +105,13 @@ def test_drop_gain_is_the_detour_through_the_pass():
 
 
 def test_plan_at_a_target_trims_for_its_tour_and_verifies():
-    kw = {"swath_width": 60.0, "turn_radius": 25.0, "time_limit_s": 1.0, "seed": 2}
+    kw = {
+        "swath_width": 60.0,
+        "turn_radius": 25.0,
+        "vehicle": "plane",
+        "iterations": 300,
+        "seed": 2,
+    }
     result = plan(GEODATA / "sample_lake.geojson", coverage_target=0.99, **kw)
     s = result.summary
     assert 1 <= s["trim_rounds"] <= MAX_TRIMS and s["coverage_fraction"] >= 0.99
@@ -117,7 +123,7 @@ def test_plan_at_a_target_trims_for_its_tour_and_verifies():
 
 def test_a_graph_reduction_trims_once():
     """Renumbered passes would break a reduction's parity rules: no tour-aware rounds there."""
-    kw = {"swath_width": 60.0, "turn_radius": 25.0, "time_limit_s": 0.5}
+    kw = {"swath_width": 60.0, "turn_radius": 25.0, "vehicle": "plane", "iterations": 300}
     result = plan(GEODATA / "sample_lake.geojson", coverage_target=0.99, graph="specified", **kw)
     assert "trim_rounds" not in result.summary
     assert result.summary["coverage_fraction"] >= 0.99

@@ -29,7 +29,14 @@ def sample_plan(turn_radius_m: float) -> Any:
     """The sample lake at a 60 m swath (planned once per test session)."""
     from mission_planner.planner import plan
 
-    return plan(str(SAMPLE), swath_width=60, turn_radius=turn_radius_m, time_limit_s=1, seed=0)
+    return plan(
+        str(SAMPLE),
+        swath_width=60,
+        turn_radius=turn_radius_m,
+        iterations=300,
+        seed=0,
+        vehicle="plane",
+    )
 
 
 def launch_lonlat(result: Any) -> tuple[float, float]:

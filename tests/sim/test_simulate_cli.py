@@ -9,7 +9,7 @@ import pytest
 from mission_planner.cli import main
 from tests.sim.sim_support import SAMPLE, plane_survey_files
 
-PLAN = ["--swath-width", "60", "--turn-radius", "50", "--time-limit", "1", "--quiet"]
+PLAN = ["--swath-width", "60", "--turn-radius", "50", "--iterations", "300", "--quiet"]
 
 
 @pytest.fixture(scope="module")

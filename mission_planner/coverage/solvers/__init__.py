@@ -42,7 +42,11 @@ SOLVERS: dict[str, str] = {
 #: Solvers that start from a given tour when asked (the others start from their own).
 WARM_STARTS = frozenset({"native"})
 #: How each solver takes an iteration bound (exact has none: a proof or its time limit).
-_ITERATION_ARG = {"native": "max_iterations", "ortools": "solution_limit"}
+_ITERATION_ARG = {
+    "native": "max_iterations",
+    "ortools": "solution_limit",
+    "exact": "max_iterations",
+}
 
 
 def solve(
@@ -60,8 +64,8 @@ def solve(
     ``initial`` (vertex ids in visiting order, e.g. an earlier solution's ``tour``) is where a
     solver in ``WARM_STARTS`` starts its search; the others ignore it. ``iterations`` bounds
     the search by work instead of time, so a seed gives the same tour on any machine: the
-    native solver's perturbations, OR-Tools' solution limit; CP-SAT (exact) stops at a proof
-    or its time limit. The time limit still caps it.
+    native solver's perturbations, OR-Tools' solution limit, the exact solver's native warm
+    start (CP-SAT itself stops at a proof or its time limit). The time limit still caps it.
     """
     try:
         module = SOLVERS[method]

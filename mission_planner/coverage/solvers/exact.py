@@ -52,8 +52,12 @@ def solve(
     seed: int = 0,
     progress: ProgressCallback | None = None,
     num_workers: int = 2,
+    max_iterations: int | None = None,
 ) -> GtspSolution:
     """The optimal tour if CP-SAT proves it within ``time_limit_s``, else the best one found.
+
+    ``max_iterations`` bounds the native warm start by work (CP-SAT itself stops at its proof
+    or the time limit).
 
     ``lower_bound`` is the larger of CP-SAT's proved bound and the assignment bound. Raises
     :class:`InvalidOption` above ``MAX_VERTICES`` vertices, :class:`InfeasiblePlan` when no
@@ -76,7 +80,7 @@ def solve(
             f"no tour exists over these {m} clusters: the missing arcs leave some cluster "
             "without a way in or out; relax the graph reduction"
         )
-    warm = _warm_start(problem, time_limit_s, seed)
+    warm = _warm_start(problem, time_limit_s, seed, max_iterations)
     if warm is not None and warm.status == "optimal":
         return dataclasses.replace(warm, solve_time_s=time.perf_counter() - t0, solver="exact")
 
@@ -142,10 +146,12 @@ def solve(
     )
 
 
-def _warm_start(problem: GtspProblem, time_limit_s: float, seed: int) -> GtspSolution | None:
+def _warm_start(
+    problem: GtspProblem, time_limit_s: float, seed: int, max_iterations: int | None
+) -> GtspSolution | None:
     budget = min(_NATIVE_SHARE * time_limit_s, _NATIVE_MAX_S)
     try:
-        return native.solve(problem, time_limit_s=budget, seed=seed)
+        return native.solve(problem, time_limit_s=budget, seed=seed, max_iterations=max_iterations)
     except SolverGaveUp:
         return None
 
