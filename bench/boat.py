@@ -31,7 +31,7 @@ def case(lake: str, vehicle: str, swath: float, radius: float, margin: float, li
         shore_margin_m=margin,
         time_limit_s=limit,
     )
-    s = result.summary
+    s = result.summary.to_dict()
     row = {
         "passes": s["passes"],
         "mode": s["solve_mode"],

@@ -72,7 +72,7 @@ def run(
         vehicle="plane",
     )
     wall = time.perf_counter() - t0
-    s = result.summary
+    s = result.summary.to_dict()
     whole = path_lines(result.path, kind=None)
     outside = shapely.difference(whole, result.area.polygon).length / whole.length
     return {

@@ -27,7 +27,7 @@ def plan_case(lake: str, swath: float, radius: float, solver: str, time_limit: f
         time_limit_s=time_limit,
         vehicle="plane",
     )
-    s = result.summary
+    s = result.summary.to_dict()
     return {
         "cells": s["cells"],
         "passes": s["passes"],

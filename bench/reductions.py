@@ -49,7 +49,7 @@ def run_case(field: str, swath: float, radius: float, graph: str, solver: str, l
         )
     except Exception as exc:  # an infeasible reduction is a result, shown as such
         return row | {"error": f"{type(exc).__name__}: {exc}"}
-    s = result.summary
+    s = result.summary.to_dict()
     return row | {
         "passes": s["passes"],
         "tour_m": s["total_length_m"],

@@ -30,7 +30,7 @@ def case(swath: float, radius: float, limit: float, dense_max: int | None) -> di
         dense_max_passes=DENSE_MAX_PASSES if dense_max is None else dense_max,
         vehicle="plane",
     )
-    s = result.summary
+    s = result.summary.to_dict()
     transit, bound = s["transit_length_m"], s["lower_bound_m"]
     return {
         "passes": s["passes"],

@@ -17,6 +17,7 @@ from mission_planner.coverage.types import FINISHES
 from mission_planner.defaults import CLUSTERING, DEFAULT_SHORE_MARGIN_M
 from mission_planner.errors import InvalidOption, MissionPlannerError
 from mission_planner.mission import MISSION_SUFFIXES, mission_file_text
+from mission_planner.summary import BoatFigures, FleetFigures, PlanSummary
 
 __all__ = ["build_parser", "main"]
 
@@ -217,7 +218,7 @@ def _run_plan(args: argparse.Namespace) -> int:
             outputs.add(planned.stem + suffix, mission_file_text(planned.mission, suffix))
     written = outputs.commit()
     if args.json:
-        print(json.dumps(result.summary, indent=1))
+        print(json.dumps(result.summary.to_dict(), indent=1))
     else:
         print(format_summary(result.summary))
         print("wrote " + ", ".join(str(p) for p in written))
@@ -237,11 +238,12 @@ def _check_end_action(args: argparse.Namespace) -> None:
     args.end = "hold"
 
 
-def format_summary(s: dict) -> str:
+def format_summary(s: PlanSummary) -> str:
     """The plan's figures as an aligned two-column table (one block per vehicle if several)."""
-    status = "optimal" if s["solver_status"] == "optimal" else "best found"
-    bound = s.get("lower_bound_m")
-    transit = s["transit_length_m"]
+    solve = s.solve
+    status = "optimal" if solve.solver_status == "optimal" else "best found"
+    bound = solve.lower_bound_m
+    transit = s.transit_length_m
     if bound is None:
         bound_text = "none"
     else:
@@ -251,98 +253,100 @@ def format_summary(s: dict) -> str:
             bound_text = f"{bound / 1000:.3f} km (the tour is at most {gap:.1f} % above optimal)"
         else:
             bound_text = "0 km (no bound above zero: the tour's distance from optimal is unknown)"
-        if s.get("bound_method"):
-            bound_text += f"; bound: {s['bound_method']}"
+        if solve.bound_method:
+            bound_text += f"; bound: {solve.bound_method}"
     rows = [
-        ("area", f"{s['area_km2']:.3f} km²"),
-        ("cells", f"{s['cells']}"),
-        (
-            "passes",
-            f"{s['passes']} along {ccw_east_to_compass_deg(s['sweep_angle_deg']):.1f}° (compass)",
-        ),
-        ("coverage length", f"{s['coverage_length_m'] / 1000:.3f} km"),
-        ("transit length", f"{transit / 1000:.3f} km ({status}, {s['solver']})"),
+        ("area", f"{s.area_km2:.3f} km²"),
+        ("cells", f"{s.cells}"),
+        ("passes", f"{s.passes} along {ccw_east_to_compass_deg(s.sweep_angle_deg):.1f}° (compass)"),
+        ("coverage length", f"{s.coverage_length_m / 1000:.3f} km"),
+        ("transit length", f"{transit / 1000:.3f} km ({status}, {solve.solver})"),
         ("transit lower bound", bound_text),
-        ("total length", f"{s['total_length_m'] / 1000:.3f} km"),
+        ("total length", f"{s.total_length_m / 1000:.3f} km"),
     ]
-    for v in s.get("per_vehicle", []):
-        rows.append(
-            (
-                f"  vehicle {v['vehicle']}",
-                f"{v['passes']} passes, coverage {v['coverage_length_m'] / 1000:.3f} km, "
-                f"transit {v['transit_length_m'] / 1000:.3f} km, "
-                f"total {v['total_length_m'] / 1000:.3f} km, {v['estimated_time_s'] / 3600:.2f} h"
-                + _share_text(v.get("mission_share_coverage")),
-            )
-        )
-    if s["vehicles"] > 1:
-        rows.append(("makespan", f"{s['makespan_m'] / 1000:.3f} km ({s['clustering']} clustering)"))
-        sep = s.get("min_separation_m")
-        if sep is not None:
-            warn = "  WARNING: boats come close" if s["separation_warning"] else ""
-            a, b = s["min_separation_vehicles"]
-            rows.append(
-                (
-                    "min separation",
-                    f"{sep:.1f} m, vehicles {a} and {b} at t = {s['min_separation_at_s']:.0f} s "
-                    f"({_departure_text(s.get('stagger_s', 0.0))}){warn}",
-                )
-            )
-    if s.get("stagger_s"):
-        rows.append(("fleet finish", f"{s['fleet_finish_s'] / 3600:.2f} h after vehicle 1 leaves"))
+    if s.fleet is not None:
+        rows += _fleet_rows(s.fleet, s.makespan_m)
     rows += [
-        ("estimated time", f"{s['estimated_time_s'] / 3600:.2f} h at {s['speed_m_s']:g} m/s"),
-        ("verified coverage", f"{100 * s['coverage_fraction']:.3f} %" + _target_text(s)),
+        ("estimated time", f"{s.estimated_time_s / 3600:.2f} h at {s.speed_m_s:g} m/s"),
+        ("verified coverage", f"{100 * s.coverage_fraction:.3f} %" + _target_text(s)),
     ]
-    rows += _boat_rows(s)
-    if "inside_fence_fraction" in s:
-        rows.append(("inside fence", f"{100 * s['inside_fence_fraction']:.3f} % of the path"))
-    if s["vehicles"] == 1 and s.get("mission_share_coverage") is not None:
-        rows.append(("mission coverage", _share_text(s["mission_share_coverage"]).strip(", ")))
-    for need in s.get("vehicle_parameters", []):
-        rows.append(("vehicle needs", f"{need['name']} {need['wanted']}: {need['why']}"))
+    if s.boat is not None:
+        rows += _boat_rows(s.boat)
+    if s.fence is not None:
+        rows.append(("inside fence", f"{100 * s.fence.inside_fence_fraction:.3f} % of the path"))
+    if s.vehicles == 1 and s.mission_share_coverage is not None:
+        rows.append(("mission coverage", _share_text(s.mission_share_coverage).strip(", ")))
+    for need in s.vehicle_parameters or ():
+        rows.append(("vehicle needs", f"{need.name} {need.wanted}: {need.why}"))
     width = max(len(k) for k, _ in rows)
     return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)
 
 
-def _boat_rows(s: dict) -> list[tuple[str, str]]:
+def _fleet_rows(fleet: FleetFigures, makespan_m: float) -> list[tuple[str, str]]:
+    """One row per vehicle, the makespan, the closest approach and the fleet's finish."""
+    rows = [
+        (
+            f"  vehicle {v.vehicle}",
+            f"{v.passes} passes, coverage {v.coverage_length_m / 1000:.3f} km, "
+            f"transit {v.transit_length_m / 1000:.3f} km, "
+            f"total {v.total_length_m / 1000:.3f} km, {v.estimated_time_s / 3600:.2f} h"
+            + _share_text(v.mission_share_coverage),
+        )
+        for v in fleet.per_vehicle
+    ]
+    rows.append(("makespan", f"{makespan_m / 1000:.3f} km ({fleet.clustering} clustering)"))
+    sep = fleet.min_separation_m
+    if sep is not None and fleet.min_separation_vehicles is not None:
+        warn = "  WARNING: boats come close" if fleet.separation_warning else ""
+        a, b = fleet.min_separation_vehicles
+        rows.append(
+            (
+                "min separation",
+                f"{sep:.1f} m, vehicles {a} and {b} at t = {fleet.min_separation_at_s:.0f} s "
+                f"({_departure_text(fleet.stagger_s)}){warn}",
+            )
+        )
+    if fleet.stagger_s:
+        rows.append(("fleet finish", f"{fleet.fleet_finish_s / 3600:.2f} h after vehicle 1 leaves"))
+    return rows
+
+
+def _boat_rows(boat: BoatFigures) -> list[tuple[str, str]]:
     """A boat plan's safety checks and the water it leaves out, piece by piece."""
-    if s.get("vehicle") != "boat":
-        return []
-    inside = s["inside_safe_water_fraction"]
+    inside = boat.inside_safe_water_fraction
     alarm = "" if inside >= 1.0 else "  WARNING: the path leaves safe water"
     rows = [
         (
             "inside safe water",
-            f"{100 * inside:.3f} % of the path ({s['shore_margin_m']:g} m margin){alarm}",
+            f"{100 * inside:.3f} % of the path ({boat.shore_margin_m:g} m margin){alarm}",
         ),
-        ("closest to shore", f"{s['min_shore_distance_m']:.1f} m"),
+        ("closest to shore", f"{boat.min_shore_distance_m:.1f} m"),
         (
             "reachable coverage",
-            f"{100 * s['reachable_coverage_fraction']:.3f} % of the water a boat can reach",
+            f"{100 * boat.reachable_coverage_fraction:.3f} % of the water a boat can reach",
         ),
         (
             "unreachable water",
-            f"{s['unreachable_area_m2'] / 1e6:.4f} km² in {len(s['unreachable'])} pieces",
+            f"{boat.unreachable_area_m2 / 1e6:.4f} km² in {len(boat.unreachable)} pieces",
         ),
         (
             "shoreline",
-            f"{s['shoreline_passes']} shoreline passes in {s['shoreline_rings']} ring(s); "
-            f"{s['transits_routed']} transits routed around land",
+            f"{boat.shoreline_passes} shoreline passes in {boat.shoreline_rings} ring(s); "
+            f"{boat.transits_routed} transits routed around land",
         ),
     ]
-    for u in s["unreachable"][:_UNREACHABLE_LISTED]:
+    for u in boat.unreachable[:_UNREACHABLE_LISTED]:
         rows.append(
             (
                 "  unreachable",
-                f"{u['area_m2'] / 1e6:.4f} km² at {u['lon']:.5f},{u['lat']:.5f}: {u['reason']}",
+                f"{u.area_m2 / 1e6:.4f} km² at {u.lon:.5f},{u.lat:.5f}: {u.reason}",
             )
         )
-    if len(s["unreachable"]) > _UNREACHABLE_LISTED:
+    if len(boat.unreachable) > _UNREACHABLE_LISTED:
         rows.append(
             (
                 "  unreachable",
-                f"... {len(s['unreachable']) - _UNREACHABLE_LISTED} more in plan.json",
+                f"... {len(boat.unreachable) - _UNREACHABLE_LISTED} more in plan.json",
             )
         )
     return rows
@@ -364,15 +368,13 @@ def _departure_text(stagger_s: float) -> str:
     return f"vehicle k leaving (k - 1) x {stagger_s:g} s after vehicle 1"
 
 
-def _target_text(s: dict) -> str:
-    target = s.get("coverage_target", 1.0)
-    if target >= 1.0:
+def _target_text(s: PlanSummary) -> str:
+    if s.coverage_target >= 1.0 or s.trim is None:
         return ""
-    status = s.get("trim_status", "trimmed")
-    if status != "trimmed":
-        return f" (target {100 * target:g} %: passes not trimmed; {status})"
-    before = s.get("passes_untrimmed")
-    dropped = f", {before - s['passes']} short passes dropped" if before is not None else ""
+    target = s.coverage_target
+    if s.trim.trim_status != "trimmed":
+        return f" (target {100 * target:g} %: passes not trimmed; {s.trim.trim_status})"
+    dropped = f", {s.trim.passes_untrimmed - s.passes} short passes dropped"
     return f" (target {100 * target:g} %: pass ends shortened{dropped})"
 
 

@@ -34,6 +34,7 @@ from mission_planner.mission import (
 from mission_planner.mission.check import LEG_TOLERANCE_M, fleet_share_coverage, track_inside
 from mission_planner.mission.params import vehicle_parameters
 from mission_planner.mission.split import TransitFn
+from mission_planner.summary import PlanSummary
 
 __all__ = [
     "MissionOptions",
@@ -83,7 +84,7 @@ class PlannedMissions:
     """Every checked mission of a plan, and the plan's summary with the mission figures."""
 
     missions: tuple[PlannedMission, ...]
-    summary: dict[str, Any]
+    summary: PlanSummary
 
 
 def plan_missions(result: Any, options: MissionOptions) -> PlannedMissions:
@@ -102,16 +103,15 @@ def plan_missions(result: Any, options: MissionOptions) -> PlannedMissions:
         for k, mission in enumerate(built, start=1):
             missions.append(PlannedMission(v, base if len(built) == 1 else f"{base}_{k}", mission))
     refuse_missions_leaving_water(result, missions, options.arc_tolerance_m)
-    summary = _with_share_coverage(result, missions, options)
-    needs = vehicle_parameters([m.mission for m in missions])
-    summary["vehicle_parameters"] = [r.to_dict() for r in needs]
-    return PlannedMissions(tuple(missions), summary)
+    shares = _share_coverage(result, missions, options)
+    needs = tuple(vehicle_parameters([m.mission for m in missions]))
+    return PlannedMissions(tuple(missions), result.summary.with_missions(shares, needs))
 
 
 def _for_plan(result: Any, options: MissionOptions) -> MissionOptions:
     """The options with the plan's vehicle, speed and turn radius where they say None; a
     mission for another vehicle than the plan's is refused (a plane's plan may cross land)."""
-    planned = result.summary["vehicle"]
+    planned = result.summary.vehicle
     if options.vehicle not in (None, planned):
         raise InvalidOption(
             f"a {planned} plan cannot become {options.vehicle} missions: plan it again with "
@@ -120,7 +120,7 @@ def _for_plan(result: Any, options: MissionOptions) -> MissionOptions:
     return replace(
         options,
         vehicle=planned,
-        speed_m_s=result.summary["speed_m_s"] if options.speed_m_s is None else options.speed_m_s,
+        speed_m_s=result.summary.speed_m_s if options.speed_m_s is None else options.speed_m_s,
         turn_radius_m=(
             result.turn_radius_m if options.turn_radius_m is None else options.turn_radius_m
         ),
@@ -178,7 +178,8 @@ def refuse_missions_leaving_water(
     The path was checked at 1 m; the items add chords of its arcs (within the arc tolerance
     and the merge, 1.5 x it), a sortie's way out and back, and the end action's way home.
     """
-    if result.summary["vehicle"] != "boat" or result.transits is None:
+    boat = result.summary.boat
+    if boat is None or result.transits is None:
         return
     slack = 1.5 * arc_tolerance_m + LEG_TOLERANCE_M
     region = result.transits.water.safe.buffer(slack)
@@ -189,15 +190,15 @@ def refuse_missions_leaving_water(
         lon, lat = result.area.to_lonlat(np.array([first[0]]), np.array([first[1]]))
         raise UnsafePlan(
             f"{planned.stem}: the mission's straight legs leave safe water ({100 * inside:.3f} "
-            f"% inside the {result.summary['shore_margin_m']:g} m margin; first at "
+            f"% inside the {boat.shore_margin_m:g} m margin; first at "
             f"{lon[0]:.6f},{lat[0]:.6f}); no mission written"
         )
 
 
-def _with_share_coverage(
+def _share_coverage(
     result: Any, missions: list[PlannedMission], options: MissionOptions
-) -> dict[str, Any]:
-    """The summary with every vehicle's mission checked against its share of the passes.
+) -> tuple[float, ...]:
+    """Each vehicle's mission checked against its share of the passes: the share covered.
 
     The check reads the mission items back to metres (``mission.check``) and raises when a
     vehicle's items miss its share.
@@ -213,11 +214,4 @@ def _with_share_coverage(
         area.from_lonlat_xy,
         options.arc_tolerance_m,  # chords of a curved pass stray this far
     )
-    summary = dict(result.summary)
-    summary["mission_share_coverage"] = min(c.fraction for c in found)
-    if "per_vehicle" in summary:
-        summary["per_vehicle"] = [
-            entry | {"mission_share_coverage": c.fraction}
-            for entry, c in zip(summary["per_vehicle"], found, strict=True)
-        ]
-    return summary
+    return tuple(c.fraction for c in found)

@@ -25,8 +25,8 @@ from typing import Any
 import numpy as np
 import shapely
 
-from mission_planner.boat import BoatLayout, WaterTransits, boat_checks
-from mission_planner.boat.fence import fence_figures
+from mission_planner.boat import BoatLayout, Water, WaterTransits, boat_checks
+from mission_planner.boat.checks import inside_share
 from mission_planner.coverage.multi import MultiPlan, min_separation, plan_vehicles, stagger_delays
 from mission_planner.coverage.solve_tour import solve_tour
 from mission_planner.coverage.tour import tour_to_path
@@ -48,6 +48,16 @@ from mission_planner.layout import (
     sweep_angle,
 )
 from mission_planner.request import PlanRequest
+from mission_planner.summary import (
+    BoatFigures,
+    FenceFigures,
+    FleetFigures,
+    PlanSummary,
+    SolveFigures,
+    TrimFigures,
+    UnreachableFigures,
+    VehicleFigures,
+)
 
 __all__ = [
     "Plan",
@@ -75,7 +85,7 @@ class Plan:
     passes: list[Pass] = field(repr=False)
     tours: tuple[Tour, ...] = field(repr=False)
     paths: tuple[Path, ...] = field(repr=False)
-    summary: dict[str, Any] = field(default_factory=dict)
+    summary: PlanSummary = field(repr=False)
     timings_s: dict[str, float] = field(default_factory=dict)
     #: The water (a boat's, or a plane's fence) every transit keeps to; None for a free plane.
     transits: WaterTransits | None = field(default=None, repr=False)
@@ -204,7 +214,7 @@ class _Solved:
     passes: list[Pass]
     tours: tuple[Tour, ...]
     paths: tuple[Path, ...]
-    figures: dict[str, Any]
+    figures: SolveFigures
     fleet: MultiPlan | None = None
 
 
@@ -248,16 +258,16 @@ def _solve_one(
         solved = solve_tour(passes, start, r, transits=layout.transits, **common)
         drive = None if layout.transits is None else layout.transits.path
         path = tour_to_path(solved.tour, passes, r, drive)
-    figures = {
-        "solver": solved.solver,
-        "solve_mode": solved.mode,
-        "solver_status": solved.tour.status,
-        "lower_bound_m": solved.tour.lower_bound_m,
-        "bound_method": solved.bound_method,
-        "solve_time_s": solved.solve_time_s,
-        **({"solve_rounds": solved.lazy.rounds} if solved.lazy is not None else {}),
-        **({"trim_rounds": trim_rounds} if trim_rounds is not None else {}),
-    }
+    figures = SolveFigures(
+        solver=solved.solver,
+        solve_mode=solved.mode,
+        solver_status=solved.tour.status,
+        lower_bound_m=solved.tour.lower_bound_m,
+        bound_method=solved.bound_method,
+        solve_time_s=solved.solve_time_s,
+        solve_rounds=None if solved.lazy is None else solved.lazy.rounds,
+        trim_rounds=trim_rounds,
+    )
     return _Solved(passes, (solved.tour,), (path,), figures)
 
 
@@ -281,14 +291,14 @@ def _solve_fleet(request: PlanRequest, layout: Layout, passes: list[Pass]) -> _S
     paths = tuple(v.path for v in fleet.vehicles)
     if layout.transits is not None:
         paths = tuple(tour_to_path(t, passes, r, layout.transits.path) for t in tours)
-    figures = {
-        "solver": request.solver,
-        "solve_mode": f"{request.clustering} clustering",
-        "solver_status": "feasible",
-        "lower_bound_m": None,
-        "bound_method": None,
-        "solve_time_s": fleet.planning_time_s,
-    }
+    figures = SolveFigures(
+        solver=request.solver,
+        solve_mode=f"{request.clustering} clustering",
+        solver_status="feasible",
+        lower_bound_m=None,
+        bound_method=None,
+        solve_time_s=fleet.planning_time_s,
+    )
     return _Solved(passes, tours, paths, figures, fleet)
 
 
@@ -299,7 +309,7 @@ def _checked_summary(
     trimmer: Trimmer | None,
     solved: _Solved,
     sweep: float,
-) -> dict[str, Any]:
+) -> PlanSummary:
     """Coverage verified on the original outline, the target, the boat's and the fence's
     checks (an unsafe path raises), and every figure of the plan."""
     paths = solved.paths
@@ -308,39 +318,40 @@ def _checked_summary(
     _check_target(covered, request.coverage_target)
     longest = max(p.length_m for p in paths)
     speed = request.speed_m_s
-    summary: dict[str, Any] = {
-        "area_km2": area.area_m2 / 1e6,
-        "cells": len(layout.cells),
-        "passes": len(solved.passes),
-        "sweep_angle_deg": math.degrees(sweep) % 180.0,
-        "coverage_length_m": union.coverage_length_m,
-        "transit_length_m": union.transit_length_m,
-        "total_length_m": union.length_m,
-        "estimated_time_s": longest / speed,
-        "speed_m_s": speed,
-        "coverage_fraction": covered,
-        "coverage_target": request.coverage_target,
-        **_trim_figures(layout.passes, solved.passes, trimmer),
-        "graph": request.graph,
-        "finish": request.finish,
-        "iterations": request.iterations,
-        **solved.figures,
-        "vehicles": len(paths),
-        "makespan_m": longest,
-        "outline_vertices": int(shapely.get_num_coordinates(area.polygon)),
-        "planning_vertices": int(shapely.get_num_coordinates(layout.outline)),
-    }
-    if solved.fleet is not None:
-        summary |= _fleet_figures(solved.fleet, paths, speed, request.stagger_s)
-    summary["vehicle"] = request.vehicle
-    if layout.fence_water is not None:
-        summary |= fence_figures(layout.fence_water, paths)
+    boat = None
     if layout.boat is not None and layout.transits is not None:
-        summary |= _boat_figures(area, layout.boat, layout.transits, paths, missed)
         assert layout.launch_xy is not None
-        summary["launch_moved_m"] = math.dist(layout.launch_xy, layout.start_xy)
-    fenced, boat = layout.fence_water is not None, layout.boat is not None
-    _refuse_unsafe_path(summary, area, fenced=fenced, boat=boat)
+        moved = math.dist(layout.launch_xy, layout.start_xy)
+        boat = _boat_figures(area, layout.boat, layout.transits, paths, missed, moved)
+    summary = PlanSummary(
+        vehicle=request.vehicle,
+        area_km2=area.area_m2 / 1e6,
+        cells=len(layout.cells),
+        passes=len(solved.passes),
+        sweep_angle_deg=math.degrees(sweep) % 180.0,
+        coverage_length_m=union.coverage_length_m,
+        transit_length_m=union.transit_length_m,
+        total_length_m=union.length_m,
+        estimated_time_s=longest / speed,
+        speed_m_s=speed,
+        coverage_fraction=covered,
+        coverage_target=request.coverage_target,
+        graph=request.graph,
+        finish=request.finish,
+        iterations=request.iterations,
+        vehicles=len(paths),
+        makespan_m=longest,
+        outline_vertices=int(shapely.get_num_coordinates(area.polygon)),
+        planning_vertices=int(shapely.get_num_coordinates(layout.outline)),
+        solve=solved.figures,
+        trim=_trim_figures(layout.passes, solved.passes, trimmer),
+        fleet=None
+        if solved.fleet is None
+        else _fleet_figures(solved.fleet, paths, speed, request.stagger_s),
+        fence=None if layout.fence_water is None else _fence_figures(layout.fence_water, paths),
+        boat=boat,
+    )
+    _refuse_unsafe_path(summary, area)
     return summary
 
 
@@ -352,45 +363,49 @@ LAUNCH_ZONE_M = 100.0
 
 def _trim_figures(
     untrimmed: list[Pass], passes: list[Pass], trimmer: Trimmer | None
-) -> dict[str, Any]:
+) -> TrimFigures | None:
     """What trimming to the coverage target changed, or why it changed nothing (nothing to
     say at target 1)."""
     if trimmer is None:
-        return {}
-    return {
-        "passes_untrimmed": len(untrimmed),
-        "untrimmed_coverage_length_m": float(sum(p.length_m for p in untrimmed)),
-        "trim_status": trimmer.status,
-    }
+        return None
+    return TrimFigures(
+        passes_untrimmed=len(untrimmed),
+        untrimmed_coverage_length_m=float(sum(p.length_m for p in untrimmed)),
+        trim_status=trimmer.status,
+    )
 
 
-def _refuse_unsafe_path(summary: dict[str, Any], area: Area, *, fenced: bool, boat: bool) -> None:
+def _refuse_unsafe_path(summary: PlanSummary, area: Area) -> None:
     """A path that leaves its limit is never handed out: the check must read 100 %.
 
-    The limit is safe water for a boat, the fence for a plane that has one. The figures are
-    read strictly: a check that did not run (a renamed key) is an error, not a pass.
+    The limit is safe water for a boat, the fence for a plane that has one.
     """
     checks = []
-    if fenced:
-        checks.append(
-            ("inside_fence_fraction", "first_outside_fence_xy", "the path leaves the fence", "")
-        )
-    if boat:
-        margin = f" the {summary['shore_margin_m']:g} m margin"
+    if summary.fence is not None:
+        fence = summary.fence
         checks.append(
             (
-                "inside_safe_water_fraction",
-                "first_outside_safe_water_xy",
-                "the boat path leaves safe water",
-                margin,
+                fence.inside_fence_fraction,
+                fence.first_outside_fence_xy,
+                "the path leaves the fence",
+                "",
             )
         )
-    for key, where, what, margin in checks:
-        inside = summary[key]
+    if summary.boat is not None:
+        boat = summary.boat
+        checks.append(
+            (
+                boat.inside_safe_water_fraction,
+                boat.first_outside_safe_water_xy,
+                "the boat path leaves safe water",
+                f" the {boat.shore_margin_m:g} m margin",
+            )
+        )
+    for inside, where, what, margin in checks:
         if inside >= 1.0:
             continue
-        x, y = summary[where]
-        lon, lat = area.to_lonlat(np.array([x]), np.array([y]))
+        assert where is not None
+        lon, lat = area.to_lonlat(np.array([where[0]]), np.array([where[1]]))
         raise UnsafePlan(
             f"{what} ({100 * inside:.3f} % inside{margin}; first at {lon[0]:.6f},{lat[0]:.6f}); "
             "no mission written: try a smaller --turn-radius, or a wider fence or a smaller "
@@ -411,33 +426,41 @@ def _check_target(covered: float, coverage_target: float) -> None:
 
 def _fleet_figures(
     fleet: MultiPlan, paths: tuple[Path, ...], speed_m_s: float, stagger_s: float = 0.0
-) -> dict[str, Any]:
+) -> FleetFigures:
     """Per-vehicle figures and the closest approach, vehicle k leaving (k - 1) x stagger late."""
     delays = stagger_delays(len(paths), stagger_s)
     sep = min_separation(
         list(paths), speed_m_s, 1.0, ignore_within_m=LAUNCH_ZONE_M, start_delays_s=delays
     )
     finish = max(d + p.length_m / speed_m_s for d, p in zip(delays, paths, strict=True))
-    return {
-        "stagger_s": stagger_s,
-        "fleet_finish_s": finish,
-        "clustering": fleet.method,
-        "per_vehicle": [  # the paths driven (a boat's transits re-routed after the split)
-            {
-                "vehicle": i + 1,
-                "passes": len(v.tour.steps),
-                "coverage_length_m": p.coverage_length_m,
-                "transit_length_m": p.transit_length_m,
-                "total_length_m": p.length_m,
-                "estimated_time_s": p.length_m / speed_m_s,
-            }
-            for i, (v, p) in enumerate(zip(fleet.vehicles, paths, strict=True))
-        ],
-        "min_separation_m": sep.min_distance_m if math.isfinite(sep.min_distance_m) else None,
-        "min_separation_at_s": sep.time_s,
-        "min_separation_vehicles": [i + 1 for i in sep.vehicles] if sep.vehicles else None,
-        "separation_warning": bool(sep.min_distance_m < SEPARATION_WARNING_M),
-    }
+    per_vehicle = tuple(  # the paths driven (a boat's transits re-routed after the split)
+        VehicleFigures(
+            vehicle=i + 1,
+            passes=len(v.tour.steps),
+            coverage_length_m=p.coverage_length_m,
+            transit_length_m=p.transit_length_m,
+            total_length_m=p.length_m,
+            estimated_time_s=p.length_m / speed_m_s,
+        )
+        for i, (v, p) in enumerate(zip(fleet.vehicles, paths, strict=True))
+    )
+    close = tuple(i + 1 for i in sep.vehicles) if sep.vehicles else None
+    return FleetFigures(
+        stagger_s=stagger_s,
+        fleet_finish_s=finish,
+        clustering=fleet.method,
+        per_vehicle=per_vehicle,
+        min_separation_m=sep.min_distance_m if math.isfinite(sep.min_distance_m) else None,
+        min_separation_at_s=sep.time_s,
+        min_separation_vehicles=close,  # type: ignore[arg-type]
+        separation_warning=bool(sep.min_distance_m < SEPARATION_WARNING_M),
+    )
+
+
+def _fence_figures(water: Water, paths: tuple[Path, ...]) -> FenceFigures:
+    """Share of the path's 1 m samples inside the fence, and where it first leaves."""
+    inside, first = inside_share(water, paths)
+    return FenceFigures(inside_fence_fraction=inside, first_outside_fence_xy=first)
 
 
 def _boat_figures(
@@ -446,25 +469,30 @@ def _boat_figures(
     transits: WaterTransits,
     paths: tuple[Path, ...],
     missed: Any,
-) -> dict[str, Any]:
+    launch_moved_m: float,
+) -> BoatFigures:
     """The boat's independent checks, its pass counts and the water it cannot reach."""
     water = layout.water
     unreachable = []
     for u in water.unreachable:
         lon, lat = area.to_lonlat(np.array([u.centroid_xy[0]]), np.array([u.centroid_xy[1]]))
-        unreachable.append(
-            {"area_m2": u.area_m2, "lon": float(lon[0]), "lat": float(lat[0]), "reason": u.reason}
-        )
-    return {
-        "shore_margin_m": water.shore_margin_m,
-        "straight_passes": layout.straight_passes,
-        "shoreline_passes": len(layout.passes) - layout.straight_passes,
-        "shoreline_rings": layout.rings,
-        "transits_routed": transits.routed,
-        "transits_failed": transits.failed,
-        "unreachable": unreachable,
-        **boat_checks(water, paths, missed).as_summary(),
-    }
+        unreachable.append(UnreachableFigures(u.area_m2, float(lon[0]), float(lat[0]), u.reason))
+    checks = boat_checks(water, paths, missed)
+    return BoatFigures(
+        shore_margin_m=water.shore_margin_m,
+        straight_passes=layout.straight_passes,
+        shoreline_passes=len(layout.passes) - layout.straight_passes,
+        shoreline_rings=layout.rings,
+        transits_routed=transits.routed,
+        transits_failed=transits.failed,
+        unreachable=tuple(unreachable),
+        inside_safe_water_fraction=checks.inside_safe_fraction,
+        first_outside_safe_water_xy=checks.first_outside_xy,
+        min_shore_distance_m=checks.min_shore_distance_m,
+        reachable_coverage_fraction=checks.reachable_coverage,
+        unreachable_area_m2=checks.unreachable_area_m2,
+        launch_moved_m=launch_moved_m,
+    )
 
 
 def _solver_progress(progress: StageProgress) -> Callable[[float, float | None], None]:

@@ -33,9 +33,9 @@ def test_transits_stay_inside_the_fence():
     assert _outside(free, fence) > 0  # without the fence the tour hops across the land
     fenced = plan(area, iterations=300, fence=geojson_from_metres(FENCE), **ARGS)
     assert _outside(fenced, fence) == 0
-    assert fenced.summary["inside_fence_fraction"] == 1.0
-    assert fenced.summary["coverage_fraction"] >= 0.9999
-    assert fenced.summary["total_length_m"] >= free.summary["total_length_m"]
+    assert fenced.summary.fence.inside_fence_fraction == 1.0
+    assert fenced.summary.coverage_fraction >= 0.9999
+    assert fenced.summary.total_length_m >= free.summary.total_length_m
 
 
 def test_a_fence_that_cuts_the_lake_is_refused():

@@ -24,12 +24,12 @@ def _check_plan(result, swath, radius):
     check_path(result.path, radius)
     check_path_drives_passes(result.path, result.tour, result.passes)
     s = result.summary
-    assert s["coverage_fraction"] >= 0.995
-    assert s["total_length_m"] == pytest.approx(s["coverage_length_m"] + s["transit_length_m"])
-    assert s["passes"] == len(result.passes) and s["cells"] == len(result.cells)
+    assert s.coverage_fraction >= 0.995
+    assert s.total_length_m == pytest.approx(s.coverage_length_m + s.transit_length_m)
+    assert s.passes == len(result.passes) and s.cells == len(result.cells)
     # the figure printed is the independent check, recomputed here from scratch
     again, _ = coverage_fraction(result.area.polygon, result.path, swath)
-    assert again == pytest.approx(s["coverage_fraction"])
+    assert again == pytest.approx(s.coverage_fraction)
 
 
 @pytest.mark.parametrize("name", ["sample_lake", "thesis_wrap", "thesis_two_holes"])
@@ -83,7 +83,7 @@ def test_start_point_is_used():
 def test_plan_accepts_geojson_dict():
     data = json.loads((GEODATA / "thesis_wrap.geojson").read_text())
     result = plan(data, swath_width=10, turn_radius=15, iterations=300, vehicle="plane")
-    assert result.summary["passes"] > 0
+    assert result.summary.passes > 0
 
 
 @pytest.mark.parametrize(
@@ -147,3 +147,22 @@ def test_real_lake_murray_at_thesis_swath():
         vehicle="plane",
     )
     _check_plan(result, 285.0, 30.0)
+
+
+def test_the_typed_summary_is_plan_json_flat_with_only_the_groups_it_has():
+    """plan.json's summary keeps its flat keys; a plane at target 1 has no boat, fence or
+    trim keys, and every value is plain JSON."""
+    result = plan(
+        GEODATA / "sample_lake.geojson",
+        swath_width=60,
+        turn_radius=25,
+        iterations=100,
+        vehicle="plane",
+    )
+    flat = result.summary.to_dict()
+    assert json.loads(json.dumps(flat)) == flat
+    assert flat["total_length_m"] == result.summary.total_length_m
+    assert flat["solver_status"] == result.summary.solve.solver_status
+    for absent in ("inside_safe_water_fraction", "inside_fence_fraction", "trim_status"):
+        assert absent not in flat
+    assert "per_vehicle" not in flat and "mission_share_coverage" not in flat

@@ -16,14 +16,13 @@ import numpy as np
 import shapely
 from shapely.geometry import MultiPolygon, Polygon
 
-from mission_planner.boat.checks import inside_share
 from mission_planner.boat.transits import CHECK_SPACING_M
 from mission_planner.boat.water import Water, make_water
 from mission_planner.coverage.types import Pass, Path
 from mission_planner.errors import InfeasiblePlan
 from mission_planner.geo import Area, load_geojson, parse_lonlat_polygons
 
-__all__ = ["fence_figures", "fenced_water", "load_fence"]
+__all__ = ["fenced_water", "load_fence"]
 
 
 def load_fence(source: str | FilePath | dict[str, Any], area: Area) -> MultiPolygon:
@@ -59,12 +58,3 @@ def fenced_water(
                 "draw the fence around the whole lake"
             )
     return make_water(fence, 0.0, turn_radius_m, swath_width_m, start_xy)
-
-
-def fence_figures(water: Water, paths: tuple[Path, ...]) -> dict[str, Any]:
-    """Share of the path's 1 m samples inside the fence, and where it first leaves."""
-    inside, first = inside_share(water, paths)
-    return {
-        "inside_fence_fraction": inside,
-        "first_outside_fence_xy": None if first is None else list(first),
-    }

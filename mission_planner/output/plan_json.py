@@ -51,7 +51,7 @@ def plan_to_json(plan: Any) -> str:
             "turn_radius_m": plan.turn_radius_m,
             "sweep_angle_deg": float(np.degrees(plan.sweep_angle_rad)),
         },
-        "summary": plan.summary,
+        "summary": plan.summary.to_dict(),
         "timings_s": plan.timings_s,
         "start": {"x_m": sx, "y_m": sy, "lon": float(lon[0]), "lat": float(lat[0])},
         "passes": [

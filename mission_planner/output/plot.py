@@ -52,9 +52,9 @@ def plot_plan(plan: Any, *, dpi: int = 150) -> bytes:
     ax.autoscale_view()
     s = plan.summary
     ax.set_title(
-        f"{s['passes']} passes in {s['cells']} cells, total {s['total_length_m'] / 1000:.2f} km "
-        f"(transit {s['transit_length_m'] / 1000:.2f} km), "
-        f"coverage {100 * s['coverage_fraction']:.2f} %",
+        f"{s.passes} passes in {s.cells} cells, total {s.total_length_m / 1000:.2f} km "
+        f"(transit {s.transit_length_m / 1000:.2f} km), "
+        f"coverage {100 * s.coverage_fraction:.2f} %",
         fontsize=10,
     )
     ax.set_xlabel(f"easting m (EPSG:{plan.area.epsg})")

@@ -33,7 +33,7 @@ def _assert_in_safe_water(result, margin=MARGIN):
     pts = _samples(result)
     inside = shapely.contains_xy(safe, pts[:, 0], pts[:, 1])
     assert inside.all(), f"{(~inside).sum()} of {len(pts)} samples leave safe water"
-    assert result.summary["inside_safe_water_fraction"] == 1.0
+    assert result.summary.boat.inside_safe_water_fraction == 1.0
 
 
 def test_an_island_on_a_pass_line_is_driven_around_not_through():
@@ -51,8 +51,8 @@ def test_an_island_on_a_pass_line_is_driven_around_not_through():
     pts = _samples(result)
     assert shapely.distance(hole, shapely.points(pts)).min() >= MARGIN - 1e-6
     # passes on the island's line stop short of it and go on beyond it
-    assert result.summary["reachable_coverage_fraction"] >= 0.99
-    assert result.summary["shoreline_passes"] >= 2  # the outer shore and the island
+    assert result.summary.boat.reachable_coverage_fraction >= 0.99
+    assert result.summary.boat.shoreline_passes >= 2  # the outer shore and the island
 
 
 def test_an_arm_narrower_than_twice_the_margin_is_reported_unreachable():
@@ -69,23 +69,25 @@ def test_an_arm_narrower_than_twice_the_margin_is_reported_unreachable():
         iterations=300,
     )
     _assert_in_safe_water(result)
-    unreachable = result.summary["unreachable"]
+    unreachable = result.summary.boat.unreachable
     assert len(unreachable) == 1
-    assert "margin" in unreachable[0]["reason"]
-    assert unreachable[0]["area_m2"] == pytest.approx(490 * 390, rel=0.03)
-    assert unreachable[0]["lon"] > lon[0] + 700 / 92_000
-    assert result.summary["reachable_coverage_fraction"] >= 0.99
+    assert "margin" in unreachable[0].reason
+    assert unreachable[0].area_m2 == pytest.approx(490 * 390, rel=0.03)
+    assert unreachable[0].lon > lon[0] + 700 / 92_000
+    assert result.summary.boat.reachable_coverage_fraction >= 0.99
     # the whole lake is not covered: the east basin is left out, and said to be
-    assert result.summary["coverage_fraction"] < 0.6
+    assert result.summary.coverage_fraction < 0.6
 
 
 def test_plane_plans_are_unchanged_by_the_boat_model(sample_lake):
     boat = plan(sample_lake, swath_width=120, turn_radius=15, vehicle="boat", iterations=300)
     plane = plan(sample_lake, swath_width=120, turn_radius=15, vehicle="plane", iterations=300)
-    assert "inside_safe_water_fraction" not in plane.summary
-    assert plane.summary["coverage_fraction"] >= 0.9999
+    assert (
+        plane.summary.boat is None and "inside_safe_water_fraction" not in plane.summary.to_dict()
+    )
+    assert plane.summary.coverage_fraction >= 0.9999
     # staying in the water costs length: never less than the thesis model's plan
-    assert boat.summary["total_length_m"] > 0.97 * plane.summary["total_length_m"]
+    assert boat.summary.total_length_m > 0.97 * plane.summary.total_length_m
 
 
 def test_a_bad_shore_margin_is_a_clear_error(sample_lake):
@@ -113,7 +115,7 @@ def test_boat_plan_on_every_shared_lake_stays_in_safe_water(name):
     result = plan(area, swath_width=swath, turn_radius=10, vehicle="boat", iterations=300)
     _assert_in_safe_water(result)
     check_path(result.path, 10.0, tol_m=1e-5)
-    assert result.summary["reachable_coverage_fraction"] >= 0.99
+    assert result.summary.boat.reachable_coverage_fraction >= 0.99
     # (a transit with no safe way may have been priced, but the tour must not use it: the
     # path check above says it does not)
-    assert result.summary["min_shore_distance_m"] >= MARGIN - 1e-6
+    assert result.summary.boat.min_shore_distance_m >= MARGIN - 1e-6

@@ -97,8 +97,8 @@ def test_the_library_routes_a_boats_sorties_by_water_whatever_the_caller(boat_pl
     for planned in produced.missions:
         inside, first = track_inside(planned.mission, area.from_lonlat_xy, safe)
         assert inside == 1.0 and first is None, planned.stem
-    assert produced.summary["mission_share_coverage"] >= 0.999
-    assert produced.summary["vehicle_parameters"][0]["name"] == "WP_RADIUS"
+    assert produced.summary.mission_share_coverage >= 0.999
+    assert produced.summary.vehicle_parameters[0].name == "WP_RADIUS"
 
 
 def test_a_boat_finishing_anywhere_stays_in_the_water_and_ends_at_its_last_pass():
@@ -106,11 +106,11 @@ def test_a_boat_finishing_anywhere_stays_in_the_water_and_ends_at_its_last_pass(
         SAMPLE, swath_width=60, turn_radius=25, iterations=300, vehicle="boat", finish="anywhere"
     )
     s = result.summary
-    assert s["inside_safe_water_fraction"] == 1.0 and s["finish"] == "anywhere"
+    assert s.boat.inside_safe_water_fraction == 1.0 and s.finish == "anywhere"
     last = result.tour.steps[-1]
     end = result.passes[last.pass_index].exit(last.reverse)
     assert np.hypot(result.path.end.x_m - end.x_m, result.path.end.y_m - end.y_m) < 1e-6
-    assert s["transit_length_m"] == pytest.approx(result.path.transit_length_m)
+    assert s.transit_length_m == pytest.approx(result.path.transit_length_m)
 
 
 def test_missions_are_for_the_plans_own_vehicle(boat_plan):

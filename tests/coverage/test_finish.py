@@ -60,11 +60,11 @@ def test_plan_finishing_anywhere_ends_at_its_last_pass(dense_max_passes):
     assert not opened.tour.closed and closed.tour.closed
     assert math.dist((opened.path.end.x_m, opened.path.end.y_m), (end.x_m, end.y_m)) < 1e-6
     s_open, s_closed = opened.summary, closed.summary
-    assert s_open["finish"] == "anywhere" and s_closed["finish"] == "start"
-    assert s_open["coverage_fraction"] == pytest.approx(s_closed["coverage_fraction"])
-    assert s_open["transit_length_m"] < s_closed["transit_length_m"]
-    assert s_open["transit_length_m"] == pytest.approx(opened.tour.transit_length_m)
-    assert s_open["lower_bound_m"] <= s_open["transit_length_m"]
+    assert s_open.finish == "anywhere" and s_closed.finish == "start"
+    assert s_open.coverage_fraction == pytest.approx(s_closed.coverage_fraction)
+    assert s_open.transit_length_m < s_closed.transit_length_m
+    assert s_open.transit_length_m == pytest.approx(opened.tour.transit_length_m)
+    assert s_open.solve.lower_bound_m <= s_open.transit_length_m
 
 
 @pytest.mark.parametrize(

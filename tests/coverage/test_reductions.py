@@ -118,7 +118,7 @@ def test_reduced_plans_stay_valid_and_no_shorter_than_complete(graph):
         graph=graph,
         vehicle="plane",
     )
-    assert reduced.summary["coverage_fraction"] >= 0.995
-    assert reduced.summary["graph"] == graph
+    assert reduced.summary.coverage_fraction >= 0.995
+    assert reduced.summary.graph == graph
     # a reduction only removes options; OR-Tools is a heuristic, so allow it a little slack
-    assert reduced.summary["transit_length_m"] >= 0.97 * full.summary["transit_length_m"]
+    assert reduced.summary.transit_length_m >= 0.97 * full.summary.transit_length_m

@@ -70,7 +70,7 @@ def test_target_one_leaves_the_passes_unchanged(sample):
         vehicle="plane",
     )
     assert same.passes == exact.passes
-    assert "passes_untrimmed" not in same.summary and same.summary["coverage_target"] == 1.0
+    assert same.summary.trim is None and same.summary.coverage_target == 1.0
 
 
 @pytest.mark.parametrize("bad", [0.0, -0.5, 1.0001, 2.0, math.nan, math.inf])
@@ -118,13 +118,13 @@ def test_planned_with_a_target_the_path_is_shorter_and_verified(sample):
     exact = plan(area, **kw)
     cut = plan(area, coverage_target=0.995, **kw)
     s = cut.summary
-    assert s["coverage_fraction"] >= 0.995 and s["coverage_target"] == 0.995
+    assert s.coverage_fraction >= 0.995 and s.coverage_target == 0.995
     again, _ = coverage_fraction(area.polygon, cut.path, SWATH)
-    assert again == pytest.approx(s["coverage_fraction"])
+    assert again == pytest.approx(s.coverage_fraction)
     check_path_drives_passes(cut.path, cut.tour, cut.passes)
-    assert s["coverage_length_m"] < exact.summary["coverage_length_m"]
-    assert s["total_length_m"] < exact.summary["total_length_m"]
-    assert s["passes_untrimmed"] == exact.summary["passes"] >= s["passes"]
+    assert s.coverage_length_m < exact.summary.coverage_length_m
+    assert s.total_length_m < exact.summary.total_length_m
+    assert s.trim.passes_untrimmed == exact.summary.passes >= s.passes
 
 
 def test_several_vehicles_get_the_trimmed_passes(sample):
@@ -138,10 +138,10 @@ def test_several_vehicles_get_the_trimmed_passes(sample):
         coverage_target=0.99,
         vehicle="plane",
     )
-    assert result.summary["coverage_fraction"] >= 0.99
+    assert result.summary.coverage_fraction >= 0.99
     visited = sorted(s.pass_index for t in result.tours for s in t.steps)
     assert visited == list(range(len(result.passes)))
-    assert result.summary["passes_untrimmed"] >= len(result.passes)
+    assert result.summary.trim.passes_untrimmed >= len(result.passes)
 
 
 def test_a_real_lake_at_a_coarse_swath():
@@ -149,16 +149,16 @@ def test_a_real_lake_at_a_coarse_swath():
     kw = {"swath_width": 200.0, "turn_radius": 60.0, "vehicle": "plane", "iterations": 300}
     exact = plan(lake, **kw)
     cut = plan(lake, coverage_target=0.995, **kw)
-    assert cut.summary["coverage_fraction"] >= 0.995
-    assert cut.summary["total_length_m"] < exact.summary["total_length_m"]
-    saved = exact.summary["coverage_length_m"] - cut.summary["coverage_length_m"]
-    assert saved > 0.01 * exact.summary["coverage_length_m"]
-    assert np.isfinite(cut.summary["total_length_m"])
+    assert cut.summary.coverage_fraction >= 0.995
+    assert cut.summary.total_length_m < exact.summary.total_length_m
+    saved = exact.summary.coverage_length_m - cut.summary.coverage_length_m
+    assert saved > 0.01 * exact.summary.coverage_length_m
+    assert np.isfinite(cut.summary.total_length_m)
 
 
 def test_passes_coverage_is_what_the_plan_verifies(sample):
     area, _ = sample
     result = plan(area, swath_width=SWATH, turn_radius=RADIUS, iterations=300, vehicle="plane")
     assert passes_coverage(result.passes, area.polygon, SWATH) == pytest.approx(
-        result.summary["coverage_fraction"], abs=1e-9
+        result.summary.coverage_fraction, abs=1e-9
     )

@@ -114,17 +114,17 @@ def test_plan_at_a_target_trims_for_its_tour_and_verifies():
     }
     result = plan(GEODATA / "sample_lake.geojson", coverage_target=0.99, **kw)
     s = result.summary
-    assert 1 <= s["trim_rounds"] <= MAX_TRIMS and s["coverage_fraction"] >= 0.99
+    assert 1 <= s.solve.trim_rounds <= MAX_TRIMS and s.coverage_fraction >= 0.99
     check_path(result.path, 25.0)
     check_path_drives_passes(result.path, result.tour, result.passes)
-    assert s["total_length_m"] == pytest.approx(result.path.length_m)
-    assert s["lower_bound_m"] <= s["transit_length_m"]
+    assert s.total_length_m == pytest.approx(result.path.length_m)
+    assert s.solve.lower_bound_m <= s.transit_length_m
 
 
 def test_a_graph_reduction_trims_once():
     """Renumbered passes would break a reduction's parity rules: no tour-aware rounds there."""
     kw = {"swath_width": 60.0, "turn_radius": 25.0, "vehicle": "plane", "iterations": 300}
     result = plan(GEODATA / "sample_lake.geojson", coverage_target=0.99, graph="specified", **kw)
-    assert "trim_rounds" not in result.summary
-    assert result.summary["coverage_fraction"] >= 0.99
+    assert result.summary.solve.trim_rounds is None
+    assert result.summary.coverage_fraction >= 0.99
     check_path_drives_passes(result.path, result.tour, result.passes)
