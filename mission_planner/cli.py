@@ -84,7 +84,11 @@ def _add_plan_command(sub: argparse._SubParsersAction) -> None:
         help="graph reduction: complete, specified, alternating, restricted:Z, or A+restricted:Z",
     )
     p.add_argument(
-        "--time-limit", type=float, default=10.0, help="solver time limit, s (default 10)"
+        "--time-limit",
+        type=float,
+        default=10.0,
+        help="bound on the whole search, s, first-run compiling and every round included; a "
+        "boat's transit pricing is timed apart (default 10)",
     )
     p.add_argument("--seed", type=int, default=0, help="solver seed (default 0)")
     p.add_argument(

@@ -267,6 +267,7 @@ def _solve_one(
         solve_time_s=solved.solve_time_s,
         solve_rounds=None if solved.lazy is None else solved.lazy.rounds,
         trim_rounds=trim_rounds,
+        pricing_time_s=solved.pricing_time_s,
     )
     return _Solved(passes, (solved.tour,), (path,), figures)
 

@@ -38,3 +38,13 @@ def sitl_record(name: str) -> Path:
     if not path.is_file():
         pytest.skip(f"../shared/sitl_records/{name} is not present (needs the shared data folder)")
     return path
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _compiled_solver() -> None:
+    """Compile the native solver's kernels once, before any test: a solve's time limit counts
+    compiling (about 20 s on a fresh machine), and tests bound their solves by iterations, so
+    that the first test to solve is not cut short by a compile the others do not pay."""
+    from mission_planner.coverage.solvers.native import warm_up
+
+    warm_up()

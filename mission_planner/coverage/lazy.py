@@ -20,6 +20,7 @@ peninsula one round at a time.
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Protocol
@@ -34,15 +35,21 @@ __all__ = ["FAILED_TRANSIT_M", "LazyRounds", "TransitModel", "solve_lazily"]
 
 #: Weight of a transit the model found no way through: a tour uses one only if it must.
 FAILED_TRANSIT_M = 1e9
-#: Solves at most (the first with the full time limit, the rest with a share of it).
+#: Solves at most (the first with most of the time limit, the rest with a share of it).
 MAX_ROUNDS = 8
 #: Further solves allowed while the tour still uses a transit the model found no way through.
 EXTRA_ROUNDS = 4
-#: Time of a later solve, as a share of the first's: from scratch, or from the tour before it
+#: The first solve's share of the time limit; the later ones share what is left.
+FIRST_ROUND_SHARE = 0.6
+#: Time of a later solve, as a share of the limit: from scratch, or from the tour before it
 #: (a warm start needs far less: on Lake Monticello, boat at 60/8 m, 0.1 planned in 24 s what
 #: 0.35 planned in 42 s, and 0.2 km shorter).
 LATER_ROUND_SHARE = 0.35
 WARM_ROUND_SHARE = 0.1
+#: A later solve from scratch gets at least this long, even past the limit (OR-Tools may find
+#: no tour at all in less); one from the last tour needs only its descent.
+COLD_ROUND_MIN_S = 0.5
+WARM_ROUND_MIN_S = 0.01
 
 
 class TransitModel(Protocol):
@@ -66,6 +73,10 @@ class LazyRounds:
     priced: int
     raised: int
     converged: bool
+    #: the solver's own time over all rounds, within the time limit (see ``solve_lazily``)
+    solver_time_s: float = 0.0
+    #: the transit model's time, pricing the tours' edges
+    pricing_time_s: float = 0.0
 
 
 SolveOnce = Callable[[GtspProblem, float, np.ndarray | None], GtspSolution]
@@ -93,6 +104,12 @@ def solve_lazily(
     (if given), every later one from the tour before it: its weights went up only where it
     was wrong, so the search starts next to the answer; ``warm`` says the solver does start
     there, so a later solve gets the shorter ``WARM_ROUND_SHARE`` of the time limit.
+
+    ``time_limit_s`` bounds the solver's time over all rounds: the first gets
+    ``FIRST_ROUND_SHARE`` of it, the later ones a share each of what is left (past it, a warm
+    start only descends from the last tour; a cold one still gets ``COLD_ROUND_MIN_S``).
+    Pricing is the transit model's work, not the search's: it is timed apart
+    (``LazyRounds.pricing_time_s``).
     """
     entries, exits = entry_exit_arrays(passes)
     cells = np.repeat([p.cell_index for p in passes], 2)
@@ -100,9 +117,12 @@ def solve_lazily(
         end_xy = (start.x_m, start.y_m) if isinstance(start, Pose) else start
     priced: set[tuple[int, int]] = set()
     raised = 0
-    solution = solve_once(problem, time_limit_s, initial)
+    solution = solve_once(problem, FIRST_ROUND_SHARE * time_limit_s, initial)
+    solver_s = solution.solve_time_s
+    pricing_s = 0.0
     for rounds in range(1, MAX_ROUNDS + EXTRA_ROUNDS + 1):
         changed = False
+        t_pricing = time.perf_counter()
         tour = np.asarray(solution.tour)
         for u, v in zip(tour, np.roll(tour, -1), strict=True):
             u, v = int(u), int(v)
@@ -118,6 +138,7 @@ def solve_lazily(
                 problem.weights[u, v] = real
                 raised += 1
                 changed = True
+        pricing_s += time.perf_counter() - t_pricing
         failed = bool((problem.weights[tour, np.roll(tour, -1)] >= FAILED_TRANSIT_M).any())
         # past MAX_ROUNDS, solve again only to get rid of a transit with no way through
         if (
@@ -125,10 +146,13 @@ def solve_lazily(
             or rounds >= MAX_ROUNDS + EXTRA_ROUNDS
             or (rounds >= MAX_ROUNDS and not failed)
         ):
-            return solution, LazyRounds(rounds, len(priced), raised, not changed)
+            found = LazyRounds(rounds, len(priced), raised, not changed, solver_s, pricing_s)
+            return solution, found
         share = WARM_ROUND_SHARE if warm else LATER_ROUND_SHARE
-        later = max(time_limit_s * share, 0.5)
+        floor = WARM_ROUND_MIN_S if warm else COLD_ROUND_MIN_S
+        later = max(min(time_limit_s * share, time_limit_s - solver_s), floor)
         solution = solve_once(problem, later, np.asarray(solution.tour))
+        solver_s += solution.solve_time_s
     raise AssertionError("unreachable")  # pragma: no cover
 
 

@@ -17,7 +17,7 @@ the tour's transit from below.
 from __future__ import annotations
 
 import math
-import time
+from typing import NamedTuple
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -29,7 +29,12 @@ from mission_planner.coverage.graph import (
     entry_exit_arrays,
     steps_from_tour,
 )
-from mission_planner.coverage.lazy import TransitModel, solve_lazily
+from mission_planner.coverage.lazy import (
+    COLD_ROUND_MIN_S,
+    WARM_ROUND_MIN_S,
+    TransitModel,
+    solve_lazily,
+)
 from mission_planner.coverage.reductions import reduce
 from mission_planner.coverage.solvers import WARM_STARTS, GtspProblem, ProgressCallback, solve
 from mission_planner.coverage.types import Pass, Pose, TourStep
@@ -37,6 +42,7 @@ from mission_planner.coverage.types import Pass, Pose, TourStep
 __all__ = [
     "DENSE_MAX_PASSES",
     "PART_MAX_PASSES",
+    "PartsTour",
     "solve_in_parts",
     "split_passes",
     "transit_lower_bound",
@@ -46,6 +52,14 @@ __all__ = [
 DENSE_MAX_PASSES = 4000
 #: Largest part of a lake solved in parts (each one a dense GTSP of its own).
 PART_MAX_PASSES = 2000
+
+
+class PartsTour(NamedTuple):
+    """The steps of a tour solved in parts, the solver's time and the transit pricing's."""
+
+    steps: tuple[TourStep, ...]
+    solver_time_s: float
+    pricing_time_s: float
 
 
 def _midpoints(passes: list[Pass]) -> np.ndarray:
@@ -100,15 +114,14 @@ def solve_in_parts(
     transits: TransitModel | None = None,
     closed: bool = True,
     iterations: int | None = None,
-) -> tuple[tuple[TourStep, ...], float]:
-    """Tour steps over all passes, solved part by part, and the solve time in seconds.
+) -> PartsTour:
+    """Tour steps over all passes, solved part by part, within ``time_limit_s`` of solver time.
 
     A tour that is not ``closed`` ends in the last part wherever its last pass ends.
 
     A ``graph`` reduction applies to each part's own graph (``specified`` then alternates
     directions within each part).
     """
-    t0 = time.perf_counter()
     parts = split_passes(passes, max_part)
     mids = _midpoints(passes)
     centroids = np.array([mids[part].mean(axis=0) for part in parts])
@@ -116,6 +129,7 @@ def solve_in_parts(
     steps: list[TourStep] = []
     here: tuple[float, float] | Pose = start_xy
     done = 0
+    solver_s = pricing_s = 0.0
     for rank, k in enumerate(order):
         part = parts[k]
         sub = [passes[int(i)] for i in part]
@@ -124,11 +138,17 @@ def solve_in_parts(
         problem = build_problem(sub, here, turn_radius_m, end_xy=end, closed=closed or not last)
         if graph != "complete":
             problem = reduce(problem, graph)
-        share = max(time_limit_s * len(part) / len(passes), 0.5)
+        # what is left of the limit, shared by passes: one slow part does not starve the rest
+        # for long, and the parts together stay within it
+        left = time_limit_s - solver_s
+        # past it the native search still builds and descends; OR-Tools needs a moment
+        floor = WARM_ROUND_MIN_S if solver in WARM_STARTS else COLD_ROUND_MIN_S
+        share = max(left * len(part) / (len(passes) - done), floor)
         if transits is None:
             solution = solve(problem, solver, time_limit_s=share, seed=seed, iterations=iterations)
+            solver_s += solution.solve_time_s
         else:
-            solution, _ = solve_lazily(
+            solution, rounds = solve_lazily(
                 problem,
                 sub,
                 here,
@@ -141,13 +161,15 @@ def solve_in_parts(
                 price_returns=last and closed,
                 warm=solver in WARM_STARTS,
             )
+            solver_s += rounds.solver_time_s
+            pricing_s += rounds.pricing_time_s
         for step in steps_from_tour(solution.tour):
             steps.append(TourStep(int(part[step.pass_index]), step.reverse))
         here = passes[steps[-1].pass_index].exit(steps[-1].reverse)
         done += len(part)
         if progress is not None:
             progress(done / len(passes), None)
-    return tuple(steps), time.perf_counter() - t0
+    return PartsTour(tuple(steps), solver_s, pricing_s)
 
 
 def transit_lower_bound(

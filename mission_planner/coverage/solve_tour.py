@@ -6,7 +6,6 @@ of graph, reduction, solver and lower bound.
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -53,6 +52,8 @@ class SolvedTour:
     solve_time_s: float
     lazy: LazyRounds | None = None
     bound_method: str = GEOMETRIC_BOUND
+    #: a transit model's time pricing the tour's edges (not in ``solve_time_s``)
+    pricing_time_s: float | None = None
 
 
 def solve_tour(
@@ -85,11 +86,10 @@ def solve_tour(
     geometric bound of ``transit_lower_bound``: both are valid for the complete graph, so also
     for any reduction of it.
     """
-    t0 = time.perf_counter()
     bound = transit_lower_bound(passes, start_xy, turn_radius_m, closed=closed)
     start = Pose(start_xy[0], start_xy[1], 0.0)
     if len(passes) > dense_max_passes:
-        steps, seconds = solve_in_parts(
+        steps, seconds, pricing = solve_in_parts(
             passes,
             start_xy,
             turn_radius_m,
@@ -106,7 +106,7 @@ def solve_tour(
         drive = None if transits is None else transits.path
         path = tour_to_path(Tour(start, steps, 0.0, closed=closed), passes, turn_radius_m, drive)
         tour = Tour(start, steps, path.transit_length_m, "feasible", bound, closed)
-        return SolvedTour(tour, solver, "parts", seconds)
+        return SolvedTour(tour, solver, "parts", seconds, pricing_time_s=pricing or None)
     problem = build_problem(passes, start_xy, turn_radius_m, closed=closed, cache=weights)
     if graph != "complete":
         problem = reduce(problem, graph)
@@ -161,8 +161,9 @@ def solve_tour(
         transit = tour_to_path(Tour(start, steps, 0.0, closed=closed), passes, turn_radius_m, drive)
         transit = transit.transit_length_m
     tour = Tour(start, steps, transit, status, bound, closed)
-    seconds = solution.solve_time_s if lazy is None else time.perf_counter() - t0
-    return SolvedTour(tour, solution.solver, "dense", seconds, lazy, method)
+    seconds = solution.solve_time_s if lazy is None else lazy.solver_time_s
+    pricing = None if lazy is None else lazy.pricing_time_s
+    return SolvedTour(tour, solution.solver, "dense", seconds, lazy, method, pricing)
 
 
 def _solver_bound_method(solution: GtspSolution, n_clusters: int) -> str:

@@ -119,3 +119,14 @@ def test_boat_plan_on_every_shared_lake_stays_in_safe_water(name):
     # (a transit with no safe way may have been priced, but the tour must not use it: the
     # path check above says it does not)
     assert result.summary.boat.min_shore_distance_m >= MARGIN - 1e-6
+
+
+def test_the_time_limit_bounds_the_whole_lazy_solve_and_pricing_is_timed_apart(sample_lake):
+    """Every round's search together stays within --time-limit (it once reached 77 s at 60);
+    pricing the transits is the boat model's work and is reported beside it."""
+    result = plan(sample_lake, swath_width=60, turn_radius=25, vehicle="boat", time_limit_s=1.0)
+    solve = result.summary.solve
+    assert solve.solve_rounds is not None and solve.solve_rounds >= 2
+    assert solve.solve_time_s <= 1.5  # the limit, give or take the last chunk of iterations
+    assert solve.pricing_time_s is not None and solve.pricing_time_s > 0
+    assert result.timings_s["solve"] >= solve.solve_time_s + solve.pricing_time_s - 0.05

@@ -36,7 +36,7 @@ def test_parts_partition_the_passes(lake_passes):
 
 def test_tour_in_parts_is_a_valid_continuous_tour(lake_passes):
     start = (462200.0, 3789850.0)
-    steps, _ = solve_in_parts(
+    steps, _, _ = solve_in_parts(
         lake_passes, start, 25.0, solver="ortools", time_limit_s=10.0, iterations=30, max_part=25
     )
     tour = Tour(Pose(*start, 0.0), steps, 0.0)

@@ -38,9 +38,12 @@ bound is infinite) raises :class:`~mission_planner.errors.InfeasiblePlan`. Up to
 ``_BRUTE_FORCE_MAX`` clusters every order is enumerated and the answer is proved optimal.
 
 The numba kernels are compiled once and cached on disk (``cache=True``). The first call on a
-machine compiles them, which takes some seconds and is not counted in the time limit. The kernels
-run in chunks of iterations between time checks. Their random numbers come from a private
-xorshift generator, so one seed with one ``max_iterations`` always gives the same tour.
+machine compiles them (about 20 s on a laptop core; :func:`warm_up` does it ahead). The time
+limit counts from the call: compiling, the construction and the first descent included. Those
+always run to the end, so that a tour comes back however short the limit; the perturbations
+stop at it. The kernels run in chunks of iterations between time checks. Their random numbers
+come from a private xorshift generator, so one seed with one ``max_iterations`` always gives
+the same tour.
 """
 
 from __future__ import annotations
@@ -65,7 +68,7 @@ from mission_planner.coverage.solvers.problem import (
 )
 from mission_planner.errors import InfeasiblePlan, InvalidOption, SolverGaveUp
 
-__all__ = ["solve", "use_cores"]
+__all__ = ["solve", "use_cores", "warm_up"]
 
 _K = 10  # neighbour-list length (clusters)
 _MAX_SEGMENT = 2  # longest or-opt segment where a reversal costs what the forward run costs ...
@@ -113,8 +116,8 @@ def solve(
     m = problem.n_clusters
     if m == 1:
         return _single_cluster(problem, t_call)
-    if m > _BRUTE_FORCE_MAX and not _ils.signatures:
-        _compile_kernels()
+    if m > _BRUTE_FORCE_MAX:
+        warm_up()
     start = None if initial is None else _initial_order(problem, initial)
     return _search(problem, time_limit_s, seed, progress, max_iterations, t_call, start)
 
@@ -144,7 +147,7 @@ def _search(
     start: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> GtspSolution:
     m = problem.n_clusters
-    t0 = time.perf_counter()  # the budget starts after any compilation
+    t0 = t_call  # the budget counts compiling, the construction and the first descent
     dist = cluster_distance_matrix(problem)
     bound = assignment_bound(dist)
     if not np.isfinite(bound):
@@ -273,9 +276,12 @@ class _Walk:
         return st
 
 
-def _compile_kernels() -> None:
-    """Run the kernels once on a tiny instance so that compiling (or loading the on-disk cache)
-    does not eat into the caller's time budget."""
+def warm_up() -> None:
+    """Compile the kernels now (or load them from the on-disk cache), once per process: run
+    them on a tiny instance. A solve calls it first, within its time limit; a caller with
+    several timed solves ahead (a test suite, a batch) calls it before them."""
+    if _ils.signatures:
+        return
     n = 2 * (_BRUTE_FORCE_MAX + 2)
     w = np.random.default_rng(0).random((n, n))
     problem = GtspProblem(weights=w, clusters=tuple(np.arange(n).reshape(-1, 2)))
