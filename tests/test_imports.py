@@ -44,3 +44,14 @@ def test_download_loads_no_solver_or_plotting_library(tmp_path):
         found = _probe("download", *where, *FAST_CLI)
     assert found == {"rc": 0, "heavy": []}
     assert json.loads(out.read_text())["fileType"] == "Plan"
+
+
+def test_every_import_between_parts_goes_down_the_flow():
+    """design.md's flow as layers: no part imports from a later one (lazy imports included)."""
+    from mission_planner.testing.import_graph import edges_against_the_flow, part_edges
+
+    edges = part_edges()
+    assert edges["planner"] >= {"layout", "request", "summary", "coverage"}  # the scan works
+    assert edges_against_the_flow(edges) == []
+    # and the check can fail: an edge up the flow is reported
+    assert edges_against_the_flow({"coverage": {"planner"}}) == [("coverage", "planner")]
