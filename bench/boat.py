@@ -32,6 +32,7 @@ def case(lake: str, vehicle: str, swath: float, radius: float, margin: float, li
         time_limit_s=limit,
     )
     s = result.summary.to_dict()
+    stages = result.timings_s
     row = {
         "passes": s["passes"],
         "mode": s["solve_mode"],
@@ -39,6 +40,10 @@ def case(lake: str, vehicle: str, swath: float, radius: float, margin: float, li
         "transit_share": s["transit_length_m"] / s["total_length_m"],
         "coverage": s["coverage_fraction"],
         "solve_s": s["solve_time_s"],
+        "angle_s": stages.get("angle", 0.0),
+        "layout_s": stages.get("water", stages.get("passes", 0.0)),
+        "solve_stage_s": stages.get("solve", 0.0),
+        "verify_s": stages.get("verify", 0.0),
         "wall_s": time.perf_counter() - t0,
     }
     if vehicle == "boat":
@@ -49,6 +54,8 @@ def case(lake: str, vehicle: str, swath: float, radius: float, margin: float, li
             "routed": s["transits_routed"],
             "failed": s["transits_failed"],
             "rounds": s.get("solve_rounds"),
+            "pricing_s": s.get("pricing_time_s"),
+            "priced": result.transits.priced,
             "shoreline_passes": s["shoreline_passes"],
             "unreachable_km2": s["unreachable_area_m2"] / 1e6,
         }
@@ -75,6 +82,7 @@ def main() -> None:
         plane, boat = rows[-2], rows[-1]
         if "total_km" in plane and "total_km" in boat:
             boat["vs_plane"] = boat["total_km"] / plane["total_km"]
+            boat["wall_vs_plane"] = boat["wall_s"] / plane["wall_s"]
     columns = [
         ("lake", "lake", ""),
         ("vehicle", "vehicle", ""),
@@ -92,7 +100,15 @@ def main() -> None:
         ("rounds", "solve rounds", "d"),
         ("unreachable_km2", "unreachable km²", ".3f"),
         ("mode", "mode", ""),
+        ("angle_s", "angle s", ".1f"),
+        ("layout_s", "layout s", ".1f"),
+        ("solve_s", "search s", ".1f"),
+        ("priced", "transits priced", "d"),
+        ("pricing_s", "pricing s", ".1f"),
+        ("solve_stage_s", "solve stage s", ".1f"),
+        ("verify_s", "checks s", ".1f"),
         ("wall_s", "wall s", ".0f"),
+        ("wall_vs_plane", "boat / plane wall", ".2f"),
         ("peak_rss_mb", "peak MB", ".0f"),
     ]
     header = (

@@ -49,6 +49,11 @@ class WaterTransits:
         self.failed = 0  # transits with no safe path found
 
     @property
+    def priced(self) -> int:
+        """Distinct transits priced so far (a Dubins word, a routed path, or none found)."""
+        return len(self._cache)
+
+    @property
     def slack_m(self) -> float:
         """A transit turns at most about a full circle at each end beyond the water distance."""
         return 4 * math.pi * self.turn_radius_m
