@@ -111,16 +111,24 @@ def solve_tour(
     if graph != "complete":
         problem = reduce(problem, graph)
 
+    spent = [0.0]  # solver seconds of the rounds before this one
+
     def solve_once(p: GtspProblem, seconds: float, warm: np.ndarray | None) -> GtspSolution:
-        return solve(
+        def report(fraction: float, best: float | None) -> None:  # of the whole limit
+            assert progress is not None
+            progress(min((spent[0] + fraction * seconds) / time_limit_s, 0.999), best)
+
+        solution = solve(
             p,
             solver,
             time_limit_s=seconds,
             seed=seed,
-            progress=progress,
+            progress=None if progress is None else report,
             initial=warm,
             iterations=iterations,
         )
+        spent[0] += solution.solve_time_s
+        return solution
 
     warm = None if initial is None else vertices_from_steps(initial)
     lazy = None
