@@ -17,7 +17,7 @@ from mission_planner.coverage.types import FINISHES
 from mission_planner.defaults import CLUSTERING, DEFAULT_SHORE_MARGIN_M
 from mission_planner.errors import InvalidOption, MissionPlannerError
 from mission_planner.mission import MISSION_SUFFIXES, mission_file_text
-from mission_planner.summary import BoatFigures, FleetFigures, PlanSummary
+from mission_planner.summary import BoatFigures, FleetFigures, PlanSummary, SolveFigures
 
 __all__ = ["build_parser", "main"]
 
@@ -266,6 +266,7 @@ def format_summary(s: PlanSummary) -> str:
         ("coverage length", f"{s.coverage_length_m / 1000:.3f} km"),
         ("transit length", f"{transit / 1000:.3f} km ({status}, {solve.solver})"),
         ("transit lower bound", bound_text),
+        *_rounds_row(solve),
         ("total length", f"{s.total_length_m / 1000:.3f} km"),
     ]
     if s.fleet is not None:
@@ -284,6 +285,18 @@ def format_summary(s: PlanSummary) -> str:
         rows.append(("vehicle needs", f"{need.name} {need.wanted}: {need.why}"))
     width = max(len(k) for k, _ in rows)
     return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)
+
+
+def _rounds_row(solve: SolveFigures) -> list[tuple[str, str]]:
+    """How the lazy pricing of a boat's (or fenced plane's) transits ended, if it ran."""
+    if solve.solve_rounds is None:
+        return []
+    ended = (
+        "converged: the tour uses only priced transits"
+        if solve.transits_converged
+        else "not converged: the last solve's tour was priced after it, its path is safe"
+    )
+    return [("transit pricing", f"{solve.solve_rounds} solves, {ended}")]
 
 
 def _fleet_rows(fleet: FleetFigures, makespan_m: float) -> list[tuple[str, str]]:

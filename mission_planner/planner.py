@@ -266,6 +266,7 @@ def _solve_one(
         bound_method=solved.bound_method,
         solve_time_s=solved.solve_time_s,
         solve_rounds=None if solved.lazy is None else solved.lazy.rounds,
+        transits_converged=None if solved.lazy is None else solved.lazy.converged,
         trim_rounds=trim_rounds,
         pricing_time_s=solved.pricing_time_s,
     )

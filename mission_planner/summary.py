@@ -37,7 +37,11 @@ class SolveFigures:
     bound_method: str | None
     solve_time_s: float
     #: lazy rounds (a boat's or a fence's transits priced on the tour), when there were any
+    #: (in parts mode, every part's solves together)
     solve_rounds: int | None = None
+    #: the last tour uses only priced transits (every part's, in parts mode); False: the
+    #: rounds ran out first, and some transit in the tour was priced only after its solve
+    transits_converged: bool | None = None
     #: tour-aware trims of a free plane at a coverage target
     trim_rounds: int | None = None
     #: what a boat's (or fenced plane's) transit pricing took, beside the solver's own time
@@ -120,7 +124,13 @@ class BoatFigures:
 #: The groups, written into the flat dictionary by their own fields.
 _GROUPS = ("solve", "trim", "fleet", "fence", "boat")
 #: Figures that appear in the dictionary only once they exist.
-_OPTIONAL = ("solve_rounds", "trim_rounds", "pricing_time_s", "mission_share_coverage")
+_OPTIONAL = (
+    "solve_rounds",
+    "transits_converged",
+    "trim_rounds",
+    "pricing_time_s",
+    "mission_share_coverage",
+)
 
 
 @dataclass(frozen=True)

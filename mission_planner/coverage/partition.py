@@ -32,6 +32,7 @@ from mission_planner.coverage.graph import (
 from mission_planner.coverage.lazy import (
     COLD_ROUND_MIN_S,
     WARM_ROUND_MIN_S,
+    LazyRounds,
     TransitModel,
     solve_lazily,
 )
@@ -55,11 +56,13 @@ PART_MAX_PASSES = 2000
 
 
 class PartsTour(NamedTuple):
-    """The steps of a tour solved in parts, the solver's time and the transit pricing's."""
+    """The steps of a tour solved in parts, the solver's time and the transit pricing's, and
+    with a transit model the parts' lazy rounds together (converged: every part's did)."""
 
     steps: tuple[TourStep, ...]
     solver_time_s: float
     pricing_time_s: float
+    lazy: LazyRounds | None = None
 
 
 def _midpoints(passes: list[Pass]) -> np.ndarray:
@@ -130,6 +133,7 @@ def solve_in_parts(
     here: tuple[float, float] | Pose = start_xy
     done = 0
     solver_s = pricing_s = 0.0
+    part_rounds: list[LazyRounds] = []
     for rank, k in enumerate(order):
         part = parts[k]
         sub = [passes[int(i)] for i in part]
@@ -163,13 +167,24 @@ def solve_in_parts(
             )
             solver_s += rounds.solver_time_s
             pricing_s += rounds.pricing_time_s
+            part_rounds.append(rounds)
         for step in steps_from_tour(solution.tour):
             steps.append(TourStep(int(part[step.pass_index]), step.reverse))
         here = passes[steps[-1].pass_index].exit(steps[-1].reverse)
         done += len(part)
         if progress is not None:
             progress(done / len(passes), None)
-    return PartsTour(tuple(steps), solver_s, pricing_s)
+    lazy = None
+    if part_rounds:
+        lazy = LazyRounds(
+            rounds=sum(r.rounds for r in part_rounds),
+            priced=sum(r.priced for r in part_rounds),
+            raised=sum(r.raised for r in part_rounds),
+            converged=all(r.converged for r in part_rounds),
+            solver_time_s=solver_s,
+            pricing_time_s=pricing_s,
+        )
+    return PartsTour(tuple(steps), solver_s, pricing_s, lazy)
 
 
 def transit_lower_bound(

@@ -89,7 +89,7 @@ def solve_tour(
     bound = transit_lower_bound(passes, start_xy, turn_radius_m, closed=closed)
     start = Pose(start_xy[0], start_xy[1], 0.0)
     if len(passes) > dense_max_passes:
-        steps, seconds, pricing = solve_in_parts(
+        parts = solve_in_parts(
             passes,
             start_xy,
             turn_radius_m,
@@ -104,9 +104,13 @@ def solve_tour(
             iterations=iterations,
         )
         drive = None if transits is None else transits.path
+        steps = parts.steps
         path = tour_to_path(Tour(start, steps, 0.0, closed=closed), passes, turn_radius_m, drive)
         tour = Tour(start, steps, path.transit_length_m, "feasible", bound, closed)
-        return SolvedTour(tour, solver, "parts", seconds, pricing_time_s=pricing or None)
+        pricing = parts.pricing_time_s if parts.lazy is not None else None
+        return SolvedTour(
+            tour, solver, "parts", parts.solver_time_s, parts.lazy, GEOMETRIC_BOUND, pricing
+        )
     problem = build_problem(passes, start_xy, turn_radius_m, closed=closed, cache=weights)
     if graph != "complete":
         problem = reduce(problem, graph)

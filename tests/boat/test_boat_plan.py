@@ -130,3 +130,21 @@ def test_the_time_limit_bounds_the_whole_lazy_solve_and_pricing_is_timed_apart(s
     assert solve.solve_time_s <= 1.5  # the limit, give or take the last chunk of iterations
     assert solve.pricing_time_s is not None and solve.pricing_time_s > 0
     assert result.timings_s["solve"] >= solve.solve_time_s + solve.pricing_time_s - 0.05
+
+
+def test_a_lake_solved_in_parts_reports_its_lazy_rounds_and_whether_they_converged(sample_lake):
+    parts = plan(
+        sample_lake,
+        swath_width=60,
+        turn_radius=25,
+        vehicle="boat",
+        iterations=200,
+        dense_max_passes=20,
+    )
+    solve = parts.summary.solve
+    assert solve.solve_mode == "parts"
+    assert solve.solve_rounds is not None and solve.solve_rounds >= 2  # several parts' solves
+    assert isinstance(solve.transits_converged, bool)
+    flat = parts.summary.to_dict()
+    assert flat["solve_rounds"] == solve.solve_rounds
+    assert flat["transits_converged"] == solve.transits_converged
