@@ -446,7 +446,7 @@ def _fleet_figures(
         )
         for i, (v, p) in enumerate(zip(fleet.vehicles, paths, strict=True))
     )
-    close = tuple(i + 1 for i in sep.vehicles) if sep.vehicles else None
+    close = None if sep.vehicles is None else (sep.vehicles[0] + 1, sep.vehicles[1] + 1)
     return FleetFigures(
         stagger_s=stagger_s,
         fleet_finish_s=finish,
@@ -454,7 +454,7 @@ def _fleet_figures(
         per_vehicle=per_vehicle,
         min_separation_m=sep.min_distance_m if math.isfinite(sep.min_distance_m) else None,
         min_separation_at_s=sep.time_s,
-        min_separation_vehicles=close,  # type: ignore[arg-type]
+        min_separation_vehicles=close,
         separation_warning=bool(sep.min_distance_m < SEPARATION_WARNING_M),
     )
 

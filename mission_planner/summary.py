@@ -9,7 +9,7 @@ an error where it is read, not a silent pass.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, fields, replace
 from typing import Any
 
 from mission_planner.mission.params import ParamRequirement
@@ -164,7 +164,7 @@ class PlanSummary:
     #: the missions' stage: the least share of its passes a vehicle's items cover
     mission_share_coverage: float | None = None
     #: the missions' stage: the vehicle parameters the missions rely on
-    vehicle_parameters: tuple[ParamRequirement, ...] | None = field(default=None)
+    vehicle_parameters: tuple[ParamRequirement, ...] | None = None
 
     def with_missions(
         self,

@@ -34,17 +34,6 @@ class BoatChecks:
     reachable_coverage: float
     unreachable_area_m2: float
 
-    def as_summary(self) -> dict[str, float | list[float] | None]:
-        return {
-            "inside_safe_water_fraction": self.inside_safe_fraction,
-            "first_outside_safe_water_xy": (
-                None if self.first_outside_xy is None else list(self.first_outside_xy)
-            ),
-            "min_shore_distance_m": self.min_shore_distance_m,
-            "reachable_coverage_fraction": self.reachable_coverage,
-            "unreachable_area_m2": self.unreachable_area_m2,
-        }
-
 
 def boat_checks(water: Water, paths: tuple[Path, ...], missed: BaseGeometry) -> BoatChecks:
     """Share of path samples in safe water, closest approach to shore, reachable coverage.
