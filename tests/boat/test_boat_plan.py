@@ -148,3 +148,16 @@ def test_a_lake_solved_in_parts_reports_its_lazy_rounds_and_whether_they_converg
     flat = parts.summary.to_dict()
     assert flat["solve_rounds"] == solve.solve_rounds
     assert flat["transits_converged"] == solve.transits_converged
+
+
+def test_the_closest_approach_to_shore_is_exact_near_and_far_from_it():
+    from shapely.geometry import box
+
+    from mission_planner.boat.checks import NEAR_SHORE_M, min_shore_distance
+
+    lake = box(0, 0, 1000, 1000).difference(box(400, 400, 600, 600))  # an island in the middle
+    near = np.array([[500.0, 380.0], [500.0, 200.0]])  # 20 m off the island
+    assert min_shore_distance(lake, near) == pytest.approx(20.0)
+    far = np.array([[200.0, 200.0], [800.0, 250.0]])  # 200 m from every shore: the fallback
+    assert 200.0 > NEAR_SHORE_M
+    assert min_shore_distance(lake, far) == pytest.approx(200.0)
