@@ -159,5 +159,5 @@ def test_the_closest_approach_to_shore_is_exact_near_and_far_from_it():
     near = np.array([[500.0, 380.0], [500.0, 200.0]])  # 20 m off the island
     assert min_shore_distance(lake, near) == pytest.approx(20.0)
     far = np.array([[200.0, 200.0], [800.0, 250.0]])  # 200 m from every shore: the fallback
-    assert 200.0 > NEAR_SHORE_M
+    assert NEAR_SHORE_M < 200.0
     assert min_shore_distance(lake, far) == pytest.approx(200.0)
