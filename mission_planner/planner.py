@@ -268,7 +268,7 @@ def _solve_one(
         solve_rounds=None if solved.lazy is None else solved.lazy.rounds,
         transits_converged=None if solved.lazy is None else solved.lazy.converged,
         trim_rounds=trim_rounds,
-        pricing_time_s=solved.pricing_time_s,
+        pricing_time_s=None if solved.lazy is None else solved.lazy.pricing_time_s,
     )
     return _Solved(passes, (solved.tour,), (path,), figures)
 

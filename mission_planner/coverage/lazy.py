@@ -31,7 +31,7 @@ from mission_planner.coverage.graph import arrival_pose, departure_pose, entry_e
 from mission_planner.coverage.solvers import GtspProblem, GtspSolution
 from mission_planner.coverage.types import Pass, Pose, Segment
 
-__all__ = ["FAILED_TRANSIT_M", "LazyRounds", "TransitModel", "solve_lazily"]
+__all__ = ["FAILED_TRANSIT_M", "LazyRounds", "TransitModel", "min_round_s", "solve_lazily"]
 
 #: Weight of a transit the model found no way through: a tour uses one only if it must.
 FAILED_TRANSIT_M = 1e9
@@ -50,6 +50,12 @@ WARM_ROUND_SHARE = 0.1
 #: no tour at all in less); one from the last tour needs only its descent.
 COLD_ROUND_MIN_S = 0.5
 WARM_ROUND_MIN_S = 0.01
+
+
+def min_round_s(warm: bool) -> float:
+    """The least time a solve gets once the limit is spent: a warm-starting solver only
+    descends from the tour it is given, a cold one needs a moment to find any tour."""
+    return WARM_ROUND_MIN_S if warm else COLD_ROUND_MIN_S
 
 
 class TransitModel(Protocol):
@@ -149,8 +155,7 @@ def solve_lazily(
             found = LazyRounds(rounds, len(priced), raised, not changed, solver_s, pricing_s)
             return solution, found
         share = WARM_ROUND_SHARE if warm else LATER_ROUND_SHARE
-        floor = WARM_ROUND_MIN_S if warm else COLD_ROUND_MIN_S
-        later = max(min(time_limit_s * share, time_limit_s - solver_s), floor)
+        later = max(min(time_limit_s * share, time_limit_s - solver_s), min_round_s(warm))
         solution = solve_once(problem, later, np.asarray(solution.tour))
         solver_s += solution.solve_time_s
     raise AssertionError("unreachable")  # pragma: no cover

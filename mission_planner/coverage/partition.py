@@ -30,10 +30,9 @@ from mission_planner.coverage.graph import (
     steps_from_tour,
 )
 from mission_planner.coverage.lazy import (
-    COLD_ROUND_MIN_S,
-    WARM_ROUND_MIN_S,
     LazyRounds,
     TransitModel,
+    min_round_s,
     solve_lazily,
 )
 from mission_planner.coverage.reductions import reduce
@@ -56,12 +55,11 @@ PART_MAX_PASSES = 2000
 
 
 class PartsTour(NamedTuple):
-    """The steps of a tour solved in parts, the solver's time and the transit pricing's, and
-    with a transit model the parts' lazy rounds together (converged: every part's did)."""
+    """The steps of a tour solved in parts, the solver's time, and with a transit model the
+    parts' lazy rounds together (their pricing time; converged: every part's did)."""
 
     steps: tuple[TourStep, ...]
     solver_time_s: float
-    pricing_time_s: float
     lazy: LazyRounds | None = None
 
 
@@ -132,7 +130,7 @@ def solve_in_parts(
     steps: list[TourStep] = []
     here: tuple[float, float] | Pose = start_xy
     done = 0
-    solver_s = pricing_s = 0.0
+    solver_s = 0.0
     part_rounds: list[LazyRounds] = []
     for rank, k in enumerate(order):
         part = parts[k]
@@ -145,9 +143,7 @@ def solve_in_parts(
         # what is left of the limit, shared by passes: one slow part does not starve the rest
         # for long, and the parts together stay within it
         left = time_limit_s - solver_s
-        # past it the native search still builds and descends; OR-Tools needs a moment
-        floor = WARM_ROUND_MIN_S if solver in WARM_STARTS else COLD_ROUND_MIN_S
-        share = max(left * len(part) / (len(passes) - done), floor)
+        share = max(left * len(part) / (len(passes) - done), min_round_s(solver in WARM_STARTS))
         if transits is None:
             solution = solve(problem, solver, time_limit_s=share, seed=seed, iterations=iterations)
             solver_s += solution.solve_time_s
@@ -166,7 +162,6 @@ def solve_in_parts(
                 warm=solver in WARM_STARTS,
             )
             solver_s += rounds.solver_time_s
-            pricing_s += rounds.pricing_time_s
             part_rounds.append(rounds)
         for step in steps_from_tour(solution.tour):
             steps.append(TourStep(int(part[step.pass_index]), step.reverse))
@@ -182,9 +177,9 @@ def solve_in_parts(
             raised=sum(r.raised for r in part_rounds),
             converged=all(r.converged for r in part_rounds),
             solver_time_s=solver_s,
-            pricing_time_s=pricing_s,
+            pricing_time_s=sum(r.pricing_time_s for r in part_rounds),
         )
-    return PartsTour(tuple(steps), solver_s, pricing_s, lazy)
+    return PartsTour(tuple(steps), solver_s, lazy)
 
 
 def transit_lower_bound(

@@ -52,8 +52,6 @@ class SolvedTour:
     solve_time_s: float
     lazy: LazyRounds | None = None
     bound_method: str = GEOMETRIC_BOUND
-    #: a transit model's time pricing the tour's edges (not in ``solve_time_s``)
-    pricing_time_s: float | None = None
 
 
 def solve_tour(
@@ -107,10 +105,7 @@ def solve_tour(
         steps = parts.steps
         path = tour_to_path(Tour(start, steps, 0.0, closed=closed), passes, turn_radius_m, drive)
         tour = Tour(start, steps, path.transit_length_m, "feasible", bound, closed)
-        pricing = parts.pricing_time_s if parts.lazy is not None else None
-        return SolvedTour(
-            tour, solver, "parts", parts.solver_time_s, parts.lazy, GEOMETRIC_BOUND, pricing
-        )
+        return SolvedTour(tour, solver, "parts", parts.solver_time_s, parts.lazy, GEOMETRIC_BOUND)
     problem = build_problem(passes, start_xy, turn_radius_m, closed=closed, cache=weights)
     if graph != "complete":
         problem = reduce(problem, graph)
@@ -174,8 +169,7 @@ def solve_tour(
         transit = transit.transit_length_m
     tour = Tour(start, steps, transit, status, bound, closed)
     seconds = solution.solve_time_s if lazy is None else lazy.solver_time_s
-    pricing = None if lazy is None else lazy.pricing_time_s
-    return SolvedTour(tour, solution.solver, "dense", seconds, lazy, method, pricing)
+    return SolvedTour(tour, solution.solver, "dense", seconds, lazy, method)
 
 
 def _solver_bound_method(solution: GtspSolution, n_clusters: int) -> str:

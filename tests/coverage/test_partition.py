@@ -39,7 +39,7 @@ def test_tour_in_parts_is_a_valid_continuous_tour(lake_passes):
     parts = solve_in_parts(
         lake_passes, start, 25.0, solver="ortools", time_limit_s=10.0, iterations=30, max_part=25
     )
-    assert parts.lazy is None and parts.pricing_time_s == 0.0  # no transit model, no rounds
+    assert parts.lazy is None  # no transit model, no rounds and no pricing
     tour = Tour(Pose(*start, 0.0), parts.steps, 0.0)
     check_tour_visits_every_pass(tour, lake_passes)
     path = tour_to_path(tour, lake_passes, 25.0)
