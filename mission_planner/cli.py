@@ -9,6 +9,7 @@ import json
 import sys
 import time
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 from mission_planner.blind.cli import add_blind_command
 from mission_planner.cli_link import add_link_commands, add_mission_options, mission_options
@@ -19,13 +20,19 @@ from mission_planner.coverage.types import FINISHES
 from mission_planner.defaults import CLUSTERING, DEFAULT_SHORE_MARGIN_M
 from mission_planner.errors import InvalidOption, MissionPlannerError
 from mission_planner.mission import MISSION_SUFFIXES, mission_file_text
+from mission_planner.mission.geofence import RALLY_MAX_POINTS
 from mission_planner.summary import (
     BoatFigures,
     CampaignFigures,
     FleetFigures,
+    GeofenceFigures,
     PlanSummary,
     SolveFigures,
 )
+
+if TYPE_CHECKING:
+    from mission_planner.fileio import OutputSet
+    from mission_planner.geofence import FenceOptions, SafetyNet
 
 __all__ = ["build_parser", "main"]
 
@@ -195,6 +202,7 @@ def _add_plan_command(sub: argparse._SubParsersAction) -> None:
         help="where the tour ends: back at the start (default), or anywhere, where its last "
         "pass ends (the way home is then the end action's; a boat holds there)",
     )
+    _add_geofence_options(p)
     p.add_argument("--overwrite", action="store_true", help="replace existing files in --out")
     p.add_argument(
         "--json", action="store_true", help="print the summary as JSON instead of a table"
@@ -202,6 +210,37 @@ def _add_plan_command(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress messages")
     add_mission_options(p)
     p.set_defaults(func=_run_plan)
+
+
+def _add_geofence_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--fence-margin",
+        type=float,
+        default=None,
+        metavar="M",
+        help="boats: the geofence lies at least M inside the shore and round each island "
+        "(default: half the shore margin); it holds the missions' tracks with clearance",
+    )
+    p.add_argument(
+        "--fence-points",
+        type=int,
+        default=None,
+        metavar="N",
+        help="fence points the vehicle stores (default 84: ArduPilot Rover/Plane on boards "
+        "with 16 KB storage or more; more with BRD_SD_FENCE); a fence over it is an error",
+    )
+    p.add_argument(
+        "--rally-points",
+        type=int,
+        default=RALLY_MAX_POINTS,
+        metavar="N",
+        help=f"most rally points per fence (default {RALLY_MAX_POINTS}, AP_Rally's limit)",
+    )
+    p.add_argument(
+        "--no-geofence",
+        action="store_true",
+        help="write no fence, rally points or fence.param",
+    )
 
 
 class StageReporter:
@@ -221,6 +260,7 @@ class StageReporter:
 
 def _run_plan(args: argparse.Namespace) -> int:
     from mission_planner.fileio import OutputSet
+    from mission_planner.geofence import plan_safety_net
     from mission_planner.missions import plan_missions
     from mission_planner.output import path_feature_collection, plan_to_json, plot_plan
     from mission_planner.planner import plan
@@ -260,13 +300,22 @@ def _run_plan(args: argparse.Namespace) -> int:
         finish=args.finish,
     )
     produced = plan_missions(result, mission_options(args))  # checked: refuses before writing
-    result = dataclasses.replace(result, summary=produced.summary)
+    net = None if args.no_geofence else plan_safety_net(result, produced, _fence_options(args))
+    summary = produced.summary
+    if net is not None:
+        summary = dataclasses.replace(summary, geofence=net.figures(summary.vehicle))
+    result = dataclasses.replace(result, summary=summary)
     outputs.add("path.geojson", json.dumps(path_feature_collection(result.paths, result.area)))
     outputs.add("plan.json", plan_to_json(result))
-    outputs.add("plan.png", plot_plan(result, campaign=produced.campaign))
+    outputs.add("plan.png", plot_plan(result, campaign=produced.campaign, net=net))
     for planned in produced.missions:
+        fenced = None if net is None else net.for_stem(planned.stem)
+        fence, rally = (None, ()) if fenced is None else (fenced.fence, fenced.rally)
         for suffix in MISSION_SUFFIXES:
-            outputs.add(planned.stem + suffix, mission_file_text(planned.mission, suffix))
+            text = mission_file_text(planned.mission, suffix, fence, rally)
+            outputs.add(planned.stem + suffix, text)
+    if net is not None:
+        _add_net_files(outputs, net, summary.vehicle)
     written = outputs.commit(stale=_MISSION_FILES)
     removed = outputs.removed
     if args.json:
@@ -279,11 +328,36 @@ def _run_plan(args: argparse.Namespace) -> int:
     return 0
 
 
+def _fence_options(args: argparse.Namespace) -> FenceOptions:
+    from mission_planner.geofence import FenceOptions
+
+    return FenceOptions(args.fence_margin, args.fence_points, args.rally_points)
+
+
+def _add_net_files(outputs: OutputSet, net: SafetyNet, vehicle: str) -> None:
+    """fence.waypoints and rally.waypoints (``<mission>.fence.waypoints``... per mission),
+    as MAVProxy's ``fence load`` and ``rally load`` read them, and fence.param."""
+    from mission_planner.geofence import parameter_file_text
+    from mission_planner.mission.files import items_waypoints_text
+
+    for fenced in net.sets:
+        prefix = f"{fenced.stems[0]}." if net.per_mission else ""
+        outputs.add(f"{prefix}fence.waypoints", items_waypoints_text(fenced.fence.mission_items()))
+        rally = [p.mission_item(k) for k, p in enumerate(fenced.rally)]
+        outputs.add(f"{prefix}rally.waypoints", items_waypoints_text(rally))
+    if net.sets:
+        outputs.add("fence.param", parameter_file_text(vehicle))
+
+
 #: Mission files of an earlier run that --overwrite removes when this run does not write them.
-_MISSION_FILES = tuple(
-    f"{stem}{suffix}"
-    for stem in ("mission", "mission_*", "vehicle-*")
-    for suffix in MISSION_SUFFIXES
+_MISSION_FILES = (
+    *(
+        f"{stem}{suffix}"
+        for stem in ("mission", "mission_*", "vehicle-*")
+        for suffix in MISSION_SUFFIXES
+    ),
+    *(f"{stem}{kind}.waypoints" for stem in ("", "*.") for kind in ("fence", "rally")),
+    "fence.param",
 )
 
 
@@ -368,8 +442,55 @@ def format_summary(s: PlanSummary) -> str:
         rows.append(("mission coverage", _share_text(s.mission_share_coverage).strip(", ")))
     for need in s.vehicle_parameters or ():
         rows.append(("vehicle needs", f"{need.name} {need.wanted}: {need.why}"))
+    if s.geofence is not None:
+        rows += _geofence_rows(s.geofence)
     width = max(len(k) for k, _ in rows)
     return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)
+
+
+def _geofence_rows(g: GeofenceFigures) -> list[tuple[str, str]]:
+    """The fences, what did not fit, the rally points and the parameters to set."""
+    rows = []
+    if g.fences:
+        points = [f.points for f in g.fences]
+        islands = sum(f.islands_fenced for f in g.fences)
+        left = sum(f.islands_unfenced for f in g.fences)
+        clearance = min(f.clearance_m for f in g.fences)
+        where = f"{g.fence_margin_m:g} m inside the shore, " if g.fence_margin_m > 0 else ""
+        if g.per_mission:
+            what = (
+                f"{len(g.fences)} fences, one per mission, {min(points)}-{max(points)} of "
+                f"{g.budget_points} points"
+            )
+        else:
+            what = f"one fence for every mission, {points[0]} of {g.budget_points} points"
+        isl = f"{islands} islands excluded (nearest the path first)" + (
+            f", {left} left out for storage" if left else ""
+        )
+        rows.append(("geofence", f"{what}; {where}{isl}; tracks >= {clearance:.2f} m inside"))
+        rally = [f.rally_points for f in g.fences]
+        reach = min(f.rally_reach_fraction for f in g.fences)
+        rows.append(
+            (
+                "rally points",
+                f"{sum(rally)} ({min(rally)}-{max(rally)} per fence): the nearest is in a "
+                f"straight line inside the fence from {100 * reach:.1f} % of the tracks",
+            )
+        )
+    if g.unfenced:
+        worst = max(g.unfenced, key=lambda u: u.points)
+        rows.append(
+            (
+                "no fence",
+                f"{len(g.unfenced)} missions ({', '.join(u.mission for u in g.unfenced[:4])}"
+                f"{' ...' if len(g.unfenced) > 4 else ''}): up to {worst.points} points, over "
+                f"the {g.budget_points} the vehicle stores; --fence-points N with BRD_SD_FENCE",
+            )
+        )
+    if g.fences:
+        params = ", ".join(f"{p.name} {p.value:g}" for p in g.parameters)
+        rows.append(("set on vehicle", f"{params} (fence.param; upload never sets them)"))
+    return rows
 
 
 def _length_rows(s: PlanSummary) -> list[tuple[str, str]]:

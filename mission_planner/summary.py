@@ -18,12 +18,16 @@ __all__ = [
     "BoatFigures",
     "CampaignFigures",
     "FenceFigures",
+    "FenceSetFigures",
     "FleetFigures",
+    "GeofenceFigures",
+    "ParamAdvice",
     "PlanSummary",
     "SiteFigures",
     "SolveFigures",
     "SortieFigures",
     "TrimFigures",
+    "UnfencedFigures",
     "UnreachableFigures",
     "VehicleFigures",
 ]
@@ -176,6 +180,52 @@ class CampaignFigures:
     sorties: tuple[SortieFigures, ...]
 
 
+@dataclass(frozen=True)
+class FenceSetFigures:
+    """One fence and its rally points (plan.json ``summary.geofence.fences``)."""
+
+    missions: tuple[str, ...]
+    points: int
+    storage_bytes: int
+    clearance_m: float
+    islands_fenced: int
+    islands_unfenced: int
+    rally_points: int
+    rally_reach_fraction: float
+    rally_farthest_m: float
+
+
+@dataclass(frozen=True)
+class UnfencedFigures:
+    """A mission whose fence does not fit the vehicle's fence storage: what it needs."""
+
+    mission: str
+    points: int
+    storage_bytes: int
+
+
+@dataclass(frozen=True)
+class ParamAdvice:
+    """A parameter the fence and rally points need, recommended and never set."""
+
+    name: str
+    value: float
+    why: str
+
+
+@dataclass(frozen=True)
+class GeofenceFigures:
+    """The safety net: fences (one, or one per mission), rally points, recommendations."""
+
+    fence_margin_m: float
+    budget_points: int
+    outline_vertices: int
+    per_mission: bool
+    fences: tuple[FenceSetFigures, ...]
+    unfenced: tuple[UnfencedFigures, ...]
+    parameters: tuple[ParamAdvice, ...]
+
+
 #: The groups, written into the flat dictionary by their own fields.
 _GROUPS = ("solve", "trim", "fleet", "fence", "boat")
 #: Figures that appear in the dictionary only once they exist.
@@ -223,6 +273,8 @@ class PlanSummary:
     #: the missions' stage: the sorties, when the survey is flown as more than one mission
     #: per vehicle or from given launch sites (plan.json ``summary.campaign``)
     campaign: CampaignFigures | None = None
+    #: the safety net's stage: fences and rally points (plan.json ``summary.geofence``)
+    geofence: GeofenceFigures | None = None
 
     def with_missions(
         self,
@@ -258,7 +310,7 @@ class PlanSummary:
             elif f.name == "vehicle_parameters":
                 if value is not None:
                     out[f.name] = [need.to_dict() for need in value]
-            elif f.name == "campaign":
+            elif f.name in ("campaign", "geofence"):
                 if value is not None:
                     out[f.name] = _flat(value)
             elif not (f.name in _OPTIONAL and value is None):

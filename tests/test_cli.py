@@ -50,9 +50,20 @@ def test_plan_writes_every_output(tmp_path, capsys):
     assert "sorties" in table and campaign["reason"] in table
     n = len(campaign["sorties"])
     missions = [f"mission_{k}{suffix}" for k in range(1, n + 1) for suffix in MISSION_SUFFIXES]
-    assert n >= 2 and sorted(p.name for p in out.iterdir()) == sorted(
-        ["path.geojson", "plan.json", "plan.png", *missions]
+    geofence = doc["summary"]["geofence"]
+    nets = (
+        [
+            f"{f['missions'][0]}.{kind}.waypoints"
+            for f in geofence["fences"]
+            for kind in ("fence", "rally")
+        ]
+        if geofence["per_mission"]
+        else ["fence.waypoints", "rally.waypoints"]
     )
+    assert n >= 2 and sorted(p.name for p in out.iterdir()) == sorted(
+        ["path.geojson", "plan.json", "plan.png", "fence.param", *nets, *missions]
+    )
+    assert "geofence" in table and "rally points" in table
     assert [f for s in campaign["sorties"] for f in s["files"]] == missions
     for key in (
         "total_length_m",

@@ -17,18 +17,22 @@ from typing import Any
 
 from mission_planner.errors import InvalidOption
 from mission_planner.fileio import write_all_atomic
+from mission_planner.mission.geofence import FenceZone, Geofence, RallyPoint
 from mission_planner.mission.mavlink_enums import GLOBAL_FRAMES, MavAutopilot, MavCmd, MavFrame
 from mission_planner.mission.profiles import PROFILES
 from mission_planner.mission.types import Mission, MissionItem, home_item
 
 __all__ = [
     "MISSION_SUFFIXES",
+    "items_waypoints_text",
     "mission_file_text",
     "mission_geojson",
     "plan_json",
     "read_geojson",
     "read_mission",
     "read_plan",
+    "read_plan_safety",
+    "read_waypoint_items",
     "read_waypoints",
     "vehicle_name_for_mav_type",
     "waypoints_text",
@@ -79,8 +83,11 @@ def _null_to_nan(v: Any, where: str) -> float:
 # ---------------------------------------------------------------------------- .plan (QGC JSON)
 
 
-def plan_json(mission: Mission) -> dict[str, Any]:
-    """The QGroundControl plan document (``fileType`` "Plan", mission version 2) as a dict.
+def plan_json(
+    mission: Mission, fence: Geofence | None = None, rally: Sequence[RallyPoint] = ()
+) -> dict[str, Any]:
+    """The QGroundControl plan document (``fileType`` "Plan", mission version 2) as a dict,
+    with the fence and rally points if given.
 
     QGC keeps home out of ``items`` (it is ``plannedHomePosition``) and numbers items from 1.
     """
@@ -116,9 +123,57 @@ def plan_json(mission: Mission) -> dict[str, Any]:
         "version": 1,
         "groundStation": "mission-planner",
         "mission": mission_obj,
-        "geoFence": {"version": 2, "circles": [], "polygons": []},
-        "rallyPoints": {"version": 2, "points": []},
+        "geoFence": _geofence_json(fence),
+        "rallyPoints": {"version": 2, "points": [[p.lat_deg, p.lon_deg, p.alt_m] for p in rally]},
     }
+
+
+def _geofence_json(fence: Geofence | None) -> dict[str, Any]:
+    """QGC's ``geoFence`` (version 2; polygons and circles version 1, as GeoFenceController,
+    QGCFencePolygon and QGCFenceCircle load them; vertices [lat, lon])."""
+    zones = () if fence is None else fence.zones
+    return {
+        "version": 2,
+        "polygons": [
+            {"version": 1, "inclusion": z.inclusion, "polygon": [list(v) for v in z.vertices]}
+            for z in zones
+            if z.center is None
+        ],
+        "circles": [
+            {
+                "version": 1,
+                "inclusion": z.inclusion,
+                "circle": {"center": list(z.center), "radius": z.radius_m},
+            }
+            for z in zones
+            if z.center is not None
+        ],
+    }
+
+
+def read_plan_safety(path: str | os.PathLike[str]) -> tuple[Geofence, tuple[RallyPoint, ...]]:
+    """The fence and rally points a .plan file carries (empty when it has none)."""
+    where = os.fspath(path)
+    doc = _load_json(where)
+    fence = doc.get("geoFence") or {}
+    zones: list[FenceZone] = []
+    try:
+        for poly in fence.get("polygons", []):
+            vertices = tuple((float(a), float(o)) for a, o in poly["polygon"])
+            zones.append(FenceZone(bool(poly["inclusion"]), vertices))
+        for circ in fence.get("circles", []):
+            lat, lon = circ["circle"]["center"]
+            radius = float(circ["circle"]["radius"])
+            zones.append(FenceZone(bool(circ["inclusion"]), center=(lat, lon), radius_m=radius))
+        points = tuple(
+            RallyPoint(float(p[0]), float(p[1]), float(p[2]))
+            for p in (doc.get("rallyPoints") or {}).get("points", [])
+        )
+    except (KeyError, TypeError, ValueError) as err:
+        raise InvalidOption(
+            f"{where}: geoFence or rallyPoints not as QGC writes them: {err}"
+        ) from None
+    return Geofence(tuple(zones)), points
 
 
 _QGC_ALT_COMMANDS = frozenset(
@@ -240,8 +295,13 @@ def _fmt(v: float) -> str:
 
 def waypoints_text(mission: Mission) -> str:
     """The mission as ``QGC WPL 110`` text: 12 tab-separated columns, 8 decimals."""
+    return items_waypoints_text(mission.items)
+
+
+def items_waypoints_text(items: Sequence[MissionItem]) -> str:
+    """Items (a mission's, fence's or rally's) as ``QGC WPL 110`` text."""
     lines = [_WPL_HEADER]
-    for it in mission.items:
+    for it in items:
         cols = [str(it.seq), str(it.current), str(it.frame), str(it.command)]
         cols += [_fmt(p) for p in it.params] + [_fmt(it.x), _fmt(it.y), _fmt(it.z)]
         cols.append(str(it.autocontinue))
@@ -249,8 +309,9 @@ def waypoints_text(mission: Mission) -> str:
     return "\n".join(lines) + "\n"
 
 
-def read_waypoints(path: str | os.PathLike[str]) -> Mission:
-    """A Mission from a ``QGC WPL 110`` file (Mission Planner, MAVProxy); item 0 is home."""
+def read_waypoint_items(path: str | os.PathLike[str]) -> list[MissionItem]:
+    """The items of a ``QGC WPL 110`` file, numbered from 0 (a mission's, a fence's, a rally's:
+    MAVProxy writes all three alike, the command says which)."""
     where = os.fspath(path)
     try:
         with open(where, encoding="utf-8") as f:
@@ -278,6 +339,13 @@ def read_waypoints(path: str | os.PathLike[str]) -> Mission:
         if seq != len(items):
             raise InvalidOption(f"{w}: item numbered {seq}, expected {len(items)}")
         items.append(_item(seq, frame, command, current, autocontinue, nums[:4], *nums[4:], w))
+    return items
+
+
+def read_waypoints(path: str | os.PathLike[str]) -> Mission:
+    """A Mission from a ``QGC WPL 110`` file (Mission Planner, MAVProxy); item 0 is home."""
+    where = os.fspath(path)
+    items = read_waypoint_items(path)
     if not items:
         raise InvalidOption(f"{where}: no mission items (not even home)")
     home = items[0]
@@ -408,10 +476,16 @@ def read_mission(path: str | os.PathLike[str]) -> Mission:
     )
 
 
-def mission_file_text(mission: Mission, suffix: str) -> str:
-    """The text of ``mission`` in the format ``suffix`` names (.plan, .waypoints, .geojson)."""
+def mission_file_text(
+    mission: Mission,
+    suffix: str,
+    fence: Geofence | None = None,
+    rally: Sequence[RallyPoint] = (),
+) -> str:
+    """The text of ``mission`` in the format ``suffix`` names (.plan, .waypoints, .geojson);
+    a .plan carries the fence and rally points too."""
     if suffix == ".plan":
-        return json.dumps(plan_json(mission), indent=2, allow_nan=False) + "\n"
+        return json.dumps(plan_json(mission, fence, rally), indent=2, allow_nan=False) + "\n"
     if suffix == ".waypoints":
         return waypoints_text(mission)
     if suffix == ".geojson":

@@ -24,8 +24,9 @@ __all__ = ["plot_plan"]
 _FLEET_COLOURS = ("#1d3557", "#e76f51", "#2a9d8f", "#8338ec", "#e9c46a", "#6d597a")
 
 
-def plot_plan(plan: Any, *, dpi: int = 150, campaign: Any = None) -> bytes:
-    """PNG bytes of a Plan (and of its campaign's sorties, if it is flown as several)."""
+def plot_plan(plan: Any, *, dpi: int = 150, campaign: Any = None, net: Any = None) -> bytes:
+    """PNG bytes of a Plan (and of its campaign's sorties, if it is flown as several, and of
+    the fences and rally points of a safety net)."""
     fig, ax = plt.subplots(figsize=(10, 8))
     for poly in plan.area.polygon.geoms:
         ax.fill(*poly.exterior.xy, color="#cfe8fb", zorder=0)
@@ -54,6 +55,8 @@ def plot_plan(plan: Any, *, dpi: int = 150, campaign: Any = None) -> bytes:
         ax.add_collection(LineCollection(cover, colors=colour, linewidths=0.8, zorder=3))
         if not single:
             ax.plot([], [], color=colour, label=f"vehicle {v + 1}")
+    if net is not None:
+        _plot_net(ax, net)
     if campaign is None:
         start = plan.tours[0].start
         ax.plot(start.x_m, start.y_m, marker="*", color="#e63946", ms=14, zorder=4, ls="none")
@@ -88,6 +91,20 @@ def plot_plan(plan: Any, *, dpi: int = 150, campaign: Any = None) -> bytes:
     fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
     plt.close(fig)
     return buf.getvalue()
+
+
+def _plot_net(ax: Any, net: Any) -> None:
+    """Fences in black (inclusions solid, exclusions dotted) and rally points as triangles."""
+    for fenced in net.sets:
+        for zone in fenced.zones_xy:
+            ring = zone.shape.exterior
+            style = "solid" if zone.inclusion else "dotted"
+            ax.plot(*ring.xy, color="black", lw=0.7, ls=style, zorder=4)
+        if len(fenced.rally_xy):
+            ax.plot(*fenced.rally_xy.T, marker="^", color="#6a4c93", ms=4, ls="none", zorder=5)
+    if net.sets:
+        ax.plot([], [], color="black", lw=0.7, label="fence (dotted: exclusions)")
+        ax.plot([], [], marker="^", color="#6a4c93", ls="none", label="rally points")
 
 
 def _plot_campaign(ax: Any, campaign: Any, chord: float) -> None:

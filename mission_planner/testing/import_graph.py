@@ -28,6 +28,7 @@ LAYERS: tuple[frozenset[str], ...] = tuple(
         {"planner"},
         {"campaign"},
         {"missions"},
+        {"geofence"},
         {"output"},
         {"link"},
         {"flown"},

@@ -1,0 +1,358 @@
+"""The safety net of a plan's missions: the fence the autopilot enforces, and its rally points.
+
+``plan_safety_net(result, produced, FenceOptions())`` runs after the missions are built and
+checked (:func:`mission_planner.missions.plan_missions`), on the tracks the autopilot will
+drive (straight from item to item, home again):
+
+* a boat's inclusion polygon lies inside the lake by the fence margin (default half the
+  shore margin) and holds every track plus the clearance; each island the polygon reaches is
+  an exclusion (circle or polygon) holding the island plus the fence margin, off the tracks.
+  A plane flies over land: its inclusion holds its tracks plus twice the turn radius;
+* simplification only shrinks the inclusion and grows the exclusions inside those bands, and
+  the whole fence must fit the vehicle's fence storage (ArduPilot's byte count);
+* one fence for every mission when it fits; else one per mission (sortie), each round its own
+  part of the lake. A mission whose own fence still does not fit (a long shoreline pass on a
+  wiggly shore needs a vertex at every bend) gets none and is reported with the points it
+  needs; with ``fence_points`` given, that is an error;
+* islands are fenced nearest the path first while the storage lasts; the rest are reported.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from shapely.geometry import LineString, Polygon
+from shapely.geometry.base import BaseGeometry
+
+from mission_planner.errors import InfeasiblePlan, InvalidOption
+from mission_planner.geofence.params import fence_parameters
+from mission_planner.geofence.rally import rally_points
+from mission_planner.geofence.zones import MetreZone, exclusion_zone, inclusion_zone
+from mission_planner.mission.check import mission_track_xy
+from mission_planner.mission.geofence import (
+    FENCE_STORAGE_BYTES,
+    MAX_POLYGON_VERTICES,
+    RALLY_MAX_POINTS,
+    FenceZone,
+    Geofence,
+    RallyPoint,
+)
+from mission_planner.summary import (
+    FenceSetFigures,
+    GeofenceFigures,
+    ParamAdvice,
+    UnfencedFigures,
+)
+
+__all__ = ["FenceOptions", "FenceSet", "SafetyNet", "Unfenced", "plan_safety_net"]
+
+#: A boat's clearance from its tracks to the fence, as shares of the gap between the shore
+#: margin and the fence margin: half where the fence fits, a quarter where it must cut closer.
+_BOAT_CLEARANCE_SHARES = (0.5, 0.25)
+#: A plane's clearance, in turn radii (a turn overshot in wind), and its band's outer edge.
+_PLANE_CLEARANCE_RADII = 2.0
+_QUAD_SEGS = 4
+
+
+@dataclass(frozen=True)
+class FenceOptions:
+    """``fence_margin_m`` None: half a boat's shore margin; ``fence_points`` None: the
+    fence storage of ArduPilot boards with 16 KB or more (84 points); ``rally_points``: the
+    most rally points (AP_Rally's 50 on those boards)."""
+
+    fence_margin_m: float | None = None
+    fence_points: int | None = None
+    rally_points: int = RALLY_MAX_POINTS
+
+
+@dataclass(frozen=True)
+class FenceSet:
+    """One fence and its rally points, for the missions ``stems`` (every mission, or one)."""
+
+    stems: tuple[str, ...]
+    fence: Geofence
+    rally: tuple[RallyPoint, ...]
+    zones_xy: tuple[MetreZone, ...]
+    rally_xy: np.ndarray
+    clearance_m: float
+    islands_fenced: int
+    islands_unfenced: int
+    rally_reach_fraction: float
+    rally_farthest_m: float
+
+
+@dataclass(frozen=True)
+class SafetyNet:
+    """The fences and rally points of a plan's missions, and the figures behind them."""
+
+    sets: tuple[FenceSet, ...]
+    unfenced: tuple[Unfenced, ...]
+    per_mission: bool
+    fence_margin_m: float
+    budget_points: int
+    vertices_before: int
+
+    def figures(self, vehicle: str) -> GeofenceFigures:
+        """The summary's figures of the net, with the parameters it needs on ``vehicle``."""
+        return GeofenceFigures(
+            fence_margin_m=self.fence_margin_m,
+            budget_points=self.budget_points,
+            outline_vertices=self.vertices_before,
+            per_mission=self.per_mission,
+            fences=tuple(
+                FenceSetFigures(
+                    s.stems,
+                    s.fence.item_count,
+                    s.fence.storage_bytes,
+                    s.clearance_m,
+                    s.islands_fenced,
+                    s.islands_unfenced,
+                    len(s.rally),
+                    s.rally_reach_fraction,
+                    s.rally_farthest_m,
+                )
+                for s in self.sets
+            ),
+            unfenced=tuple(
+                UnfencedFigures(u.stem, u.points, u.storage_bytes) for u in self.unfenced
+            ),
+            parameters=tuple(ParamAdvice(*p) for p in fence_parameters(vehicle)),
+        )
+
+    def for_stem(self, stem: str) -> FenceSet | None:
+        """The fence and rally points of mission ``stem``; None if its fence did not fit."""
+        return next((s for s in self.sets if stem in s.stems), None)
+
+
+@dataclass(frozen=True)
+class Unfenced:
+    """A mission whose fence does not fit the vehicle's fence storage, and what it needs."""
+
+    stem: str
+    points: int
+    storage_bytes: int
+
+
+@dataclass(frozen=True)
+class _Needs:
+    """Why a fence did not fit: the points and bytes it needed."""
+
+    points: int
+    storage_bytes: int
+
+
+def plan_safety_net(result: object, produced: object, options: FenceOptions) -> SafetyNet:
+    """The fence and rally points of ``produced`` (PlannedMissions of the Plan ``result``)."""
+    budget = FENCE_STORAGE_BYTES // 8 if options.fence_points is None else options.fence_points
+    if budget < 3:
+        raise InvalidOption(f"--fence-points must be at least 3 (one polygon), got {budget}")
+    shape = _Shape.of(result, options)
+    missions = list(produced.missions)  # type: ignore[attr-defined]
+    area = result.area  # type: ignore[attr-defined]
+    tracks = {m.stem: mission_track_xy(m.mission, area.from_lonlat_xy) for m in missions}
+    storage = 8 * budget
+    whole = shape.fence([tracks[m.stem] for m in missions], storage)
+    if (isinstance(whole, _Fitted) and whole.islands_unfenced == 0) or len(missions) == 1:
+        fitted = [(tuple(tracks), whole)]
+    else:
+        fitted = [((m.stem,), shape.fence([tracks[m.stem]], storage)) for m in missions]
+    sets, unfenced = [], []
+    for stems, fit in fitted:
+        if isinstance(fit, _Needs):
+            unfenced.append(Unfenced(stems[0], fit.points, fit.storage_bytes))
+            continue
+        sets.append(_fence_set(stems, fit, [tracks[s] for s in stems], area, options, shape))
+    if unfenced and options.fence_points is not None:
+        worst = max(unfenced, key=lambda u: u.points)
+        raise InfeasiblePlan(
+            f"{worst.stem}: its fence needs {worst.points} points ({worst.storage_bytes} bytes), "
+            f"more than --fence-points {budget}"
+            + (f" ({len(unfenced)} missions do not fit)" if len(unfenced) > 1 else "")
+        )
+    return SafetyNet(
+        tuple(sets),
+        tuple(unfenced),
+        per_mission=len(fitted) > 1,
+        fence_margin_m=shape.fence_margin_m,
+        budget_points=budget,
+        vertices_before=shape.vertices_before,
+    )
+
+
+@dataclass(frozen=True)
+class _Fitted:
+    zones: tuple[MetreZone, ...]
+    clearance_m: float
+    islands_fenced: int
+    islands_unfenced: int
+
+
+@dataclass(frozen=True)
+class _Shape:
+    """The lake (a boat's) or the sky (a plane's) a fence is drawn in."""
+
+    boat: bool
+    parts: tuple[Polygon, ...]
+    shore_margin_m: float
+    fence_margin_m: float
+    turn_radius_m: float
+
+    @classmethod
+    def of(cls, result: object, options: FenceOptions) -> _Shape:
+        boat = result.summary.boat  # type: ignore[attr-defined]
+        polygon = result.area.polygon  # type: ignore[attr-defined]
+        parts = tuple(shapely.get_parts(polygon))
+        if boat is None:
+            if options.fence_margin_m is not None:
+                raise InvalidOption(
+                    "--fence-margin is a boat's: a plane's fence is sized by its turns"
+                )
+            return cls(False, parts, 0.0, 0.0, result.turn_radius_m)  # type: ignore[attr-defined]
+        shore = boat.shore_margin_m
+        margin = shore / 2 if options.fence_margin_m is None else options.fence_margin_m
+        if not (math.isfinite(margin) and 0 <= margin < shore):
+            raise InvalidOption(
+                f"--fence-margin must be from 0 up to (not) the {shore:g} m shore margin, "
+                f"got {margin:g} m: the fence must lie between the shore and the path"
+            )
+        return cls(True, parts, shore, margin, result.turn_radius_m)  # type: ignore[attr-defined]
+
+    @property
+    def vertices_before(self) -> int:
+        return sum(len(shapely.get_coordinates(p)) for p in self.parts)
+
+    def clearances(self) -> list[float]:
+        if not self.boat:
+            return [_PLANE_CLEARANCE_RADII * self.turn_radius_m]
+        gap = self.shore_margin_m - self.fence_margin_m
+        return [share * gap for share in _BOAT_CLEARANCE_SHARES]
+
+    def fence(self, tracks: Sequence[np.ndarray], storage: int) -> _Fitted | _Needs:
+        """The fewest-point fence holding ``tracks`` within ``storage`` bytes, or what the
+        smallest one found needs."""
+        lines = shapely.multilinestrings([LineString(t) for t in tracks if len(t) >= 2])
+        smallest: _Needs | None = None
+        for clearance in self.clearances():
+            fit = self._fence_at(lines, clearance, storage)
+            if isinstance(fit, _Fitted):
+                return fit
+            if fit is not None and (smallest is None or fit.points < smallest.points):
+                smallest = fit
+        if smallest is None:
+            raise InfeasiblePlan(
+                "no fence fits between the shore and the missions: they come within "
+                f"{self.fence_margin_m:g} m of the fence margin; lower --fence-margin"
+            )
+        return smallest
+
+    def _fence_at(
+        self, lines: BaseGeometry, clearance: float, storage: int
+    ) -> _Fitted | _Needs | None:
+        keep_clear = _buffer(lines, clearance)
+        inner = _filled(keep_clear)
+        if inner is None:
+            return None
+        if self.boat:
+            part = max(self.parts, key=lambda p: p.intersection(inner).area)
+            outer = _buffer(Polygon(part.exterior), -self.fence_margin_m)
+            outer = max(shapely.get_parts(outer), key=lambda p: p.intersection(inner).area)
+            band = self.shore_margin_m - self.fence_margin_m - clearance
+            islands = [_buffer(Polygon(r), self.fence_margin_m) for r in part.interiors]
+        else:
+            outer = _filled(_buffer(lines, 2 * clearance))
+            band, islands = clearance, []
+        target = (storage - Geofence(()).storage_bytes - 2) // 8
+        inclusion = inclusion_zone(outer, inner, band, target) if outer is not None else None
+        if inclusion is None:
+            return None
+        zones = [inclusion]
+        if inclusion.items > MAX_POLYGON_VERTICES or _bytes(zones) > storage:
+            return _Needs(_points(zones), _bytes(zones))
+        assert inclusion.polygon is not None
+        reached = [k for k in islands if k.intersects(inclusion.polygon)]
+        reached.sort(key=lambda k: float(shapely.distance(k, lines)))
+        unfenced = 0
+        for island in reached:
+            zone = exclusion_zone(island, keep_clear, clearance)
+            if zone is None:
+                return None  # the track passes closer to this island than the clearance
+            if zone.items > MAX_POLYGON_VERTICES or _bytes([*zones, zone]) > storage:
+                unfenced += 1
+                continue
+            zones.append(zone)
+        return _Fitted(tuple(zones), clearance, len(zones) - 1, unfenced)
+
+
+def _fence_set(
+    stems: tuple[str, ...],
+    fit: _Fitted,
+    tracks: list[np.ndarray],
+    area: object,
+    options: FenceOptions,
+    shape: _Shape,
+) -> FenceSet:
+    inclusion = fit.zones[0].shape
+    exclusions = [z.shape for z in fit.zones[1:]]
+    free = shapely.difference(inclusion, shapely.union_all(exclusions)) if exclusions else inclusion
+    rally = rally_points(tracks, free, options.rally_points)
+    lon, lat = area.to_lonlat(rally.xy[:, 0], rally.xy[:, 1])  # type: ignore[attr-defined]
+    points = tuple(RallyPoint(float(la), float(lo), 0.0) for lo, la in zip(lon, lat, strict=True))
+    lines = shapely.multilinestrings([LineString(t) for t in tracks if len(t) >= 2])
+    edges = shapely.union_all([inclusion.exterior, *[e.boundary for e in exclusions]])
+    return FenceSet(
+        stems,
+        Geofence(tuple(_lonlat_zone(z, area) for z in fit.zones)),
+        points,
+        fit.zones,
+        rally.xy,
+        clearance_m=float(shapely.distance(lines, edges)),
+        islands_fenced=fit.islands_fenced,
+        islands_unfenced=fit.islands_unfenced,
+        rally_reach_fraction=rally.reach_fraction,
+        rally_farthest_m=rally.farthest_m,
+    )
+
+
+def _lonlat_zone(zone: MetreZone, area: object) -> FenceZone:
+    to_lonlat = area.to_lonlat  # type: ignore[attr-defined]
+    if zone.polygon is None:
+        assert zone.center is not None
+        lon, lat = to_lonlat(np.array([zone.center[0]]), np.array([zone.center[1]]))
+        # the metres of a UTM zone are at most 0.1 % off the ground's: a circle is drawn
+        # 0.1 % larger so that it still holds its island
+        return FenceZone(
+            zone.inclusion, center=(float(lat[0]), float(lon[0])), radius_m=zone.radius_m * 1.001
+        )
+    xy = np.asarray(zone.polygon.exterior.coords)[:-1]
+    lon, lat = to_lonlat(xy[:, 0], xy[:, 1])
+    return FenceZone(
+        zone.inclusion, tuple((float(a), float(o)) for o, a in zip(lon, lat, strict=True))
+    )
+
+
+def _buffer(geom: BaseGeometry, distance_m: float) -> BaseGeometry:
+    """``geom`` grown (or, negative, shrunk) by at least ``distance_m`` everywhere: a buffer's
+    arcs are chords inside the true circle, so the distance is stretched to make up for them."""
+    return geom.buffer(distance_m / math.cos(math.pi / (4 * _QUAD_SEGS)), _QUAD_SEGS)
+
+
+def _filled(geom: BaseGeometry) -> Polygon | None:
+    """The one polygon ``geom`` is, holes filled; None when it falls apart in pieces."""
+    parts = [g for g in shapely.get_parts(geom) if isinstance(g, Polygon)]
+    if len(parts) != 1:
+        return None
+    return Polygon(parts[0].exterior)
+
+
+def _points(zones: Sequence[MetreZone]) -> int:
+    return sum(z.items for z in zones)
+
+
+def _bytes(zones: Sequence[MetreZone]) -> int:
+    return Geofence(()).storage_bytes + sum(
+        13 if z.polygon is None else 2 + 8 * z.items for z in zones
+    )

@@ -1,0 +1,135 @@
+"""Fence zones in the lake's metres: one inclusion polygon in a band, exclusions round islands.
+
+The inclusion polygon ``P`` must satisfy ``inner ⊆ P ⊆ outer``: ``outer`` is where the fence
+may be (a boat's water less the fence margin), ``inner`` what it must hold (the missions'
+tracks plus the clearance). An exclusion ``E`` must hold its island plus the fence margin and
+stay off ``inner``. Both are simplified by :func:`.band.fewest_chords` along a chain drawn in
+the middle of the band, then checked as whole polygons; a zone that fails its check is never
+returned.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from shapely.geometry import Point, Polygon
+from shapely.geometry.base import BaseGeometry
+
+from mission_planner.geofence.band import fewest_chords
+
+__all__ = ["MetreZone", "exclusion_zone", "inclusion_zone"]
+
+#: Slack of the containment checks (metres): chords end on the band's own edges.
+_EPS_M = 1e-3
+_QUAD_SEGS = 4
+#: How far past the inner region the chain may run where the band is wide (metres): farther
+#: lets chords cut across open water, nearer follows the path. Both are tried.
+_REACHES_M = (100.0, 20.0)
+#: Where round the chain the greedy walk starts, as shares of its length.
+_STARTS = (0.0, 0.25, 0.5, 0.75)
+
+
+@dataclass(frozen=True)
+class MetreZone:
+    """A fence polygon (``polygon``) or circle (``center``, ``radius_m``) in metres."""
+
+    inclusion: bool
+    polygon: Polygon | None = None
+    center: tuple[float, float] | None = None
+    radius_m: float = 0.0
+
+    @property
+    def items(self) -> int:
+        return 1 if self.polygon is None else len(self.polygon.exterior.coords) - 1
+
+    @property
+    def shape(self) -> BaseGeometry:
+        """The polygon, or a polygon just round the circle (its edges touch it)."""
+        if self.polygon is not None:
+            return self.polygon
+        assert self.center is not None
+        return Point(self.center).buffer(self.radius_m / math.cos(math.pi / 64), 16)
+
+
+def inclusion_zone(
+    outer: Polygon, inner: Polygon, band_m: float, target: int = 0
+) -> MetreZone | None:
+    """The inclusion polygon with the fewest vertices found between ``inner`` and ``outer``
+    (``band_m``: the band's nominal width); None when ``inner`` is not inside ``outer``.
+    The greedy walk depends on where it starts: while the best has more than ``target``
+    vertices, it starts again a quarter, a half and three quarters round the chain."""
+    allowed = outer.buffer(_EPS_M, _QUAD_SEGS)
+    if not allowed.contains(inner):
+        return None
+    half = band_m / 2
+    best: Polygon | None = None
+    for reach in _REACHES_M:
+        mid = shapely.intersection(outer.buffer(-half, _QUAD_SEGS), inner.buffer(reach, _QUAD_SEGS))
+        near = shapely.intersection(inner.buffer(min(half, reach) / 2, _QUAD_SEGS), outer)
+        chain_region = _largest(shapely.union(mid, near))
+        if chain_region is None:
+            continue
+        chain = np.asarray(chain_region.exterior.coords)[:-1]
+        for start in _STARTS:
+            if best is not None and _count(best) <= target:
+                break
+            turned = np.roll(chain, -int(start * len(chain)), axis=0)
+            candidate = Polygon(turned[fewest_chords(turned, allowed, inner)])
+            if _holds(candidate, inner, allowed) and (
+                best is None or _count(candidate) < _count(best)
+            ):
+                best = candidate
+    if best is None:
+        best = Polygon(outer.exterior)  # the unsimplified band edge always holds
+    return MetreZone(True, shapely.normalize(best))
+
+
+def exclusion_zone(
+    island: Polygon, keep_clear: BaseGeometry, clearance_m: float
+) -> MetreZone | None:
+    """The cheapest exclusion holding ``island`` (its margin included) and off ``keep_clear``:
+    a circle (one item) where one fits, else a simplified polygon; None if even the island
+    itself meets ``keep_clear``."""
+    gap = float(shapely.distance(island, keep_clear))
+    if not gap > _EPS_M:
+        return None
+    circle = shapely.minimum_bounding_circle(island)
+    center = circle.centroid
+    radius = float(shapely.minimum_bounding_radius(island)) + _EPS_M
+    if shapely.distance(center, keep_clear) > radius + _EPS_M:
+        return MetreZone(False, center=(center.x, center.y), radius_m=radius)
+    grow = min(gap / 2, max(clearance_m, np.sqrt(island.area)))
+    forbidden = shapely.union(keep_clear, island.buffer(-_EPS_M, _QUAD_SEGS))
+    region = _largest(shapely.difference(island.buffer(grow, _QUAD_SEGS), keep_clear))
+    if region is None:
+        return None
+    chain = np.asarray(Polygon(region.exterior).exterior.coords)[:-1]
+    candidate = Polygon(chain[fewest_chords(chain, None, forbidden)])
+    if not (
+        candidate.is_valid
+        and candidate.buffer(_EPS_M).contains(island)
+        and not candidate.intersects(keep_clear)
+    ):
+        candidate = Polygon(island.exterior)
+    return MetreZone(False, shapely.normalize(candidate))
+
+
+def _holds(candidate: Polygon, inner: Polygon, allowed: BaseGeometry) -> bool:
+    return (
+        candidate.is_valid
+        and len(candidate.exterior.coords) >= 4
+        and candidate.buffer(_EPS_M).contains(inner)
+        and allowed.contains(candidate)
+    )
+
+
+def _largest(geom: BaseGeometry) -> Polygon | None:
+    parts = [g for g in shapely.get_parts(geom) if isinstance(g, Polygon) and not g.is_empty]
+    return max(parts, key=lambda g: g.area) if parts else None
+
+
+def _count(p: Polygon) -> int:
+    return len(p.exterior.coords) - 1

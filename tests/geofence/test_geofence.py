@@ -1,0 +1,158 @@
+"""The safety net on the sample lake: fences that hold every track, inside the water, islands
+excluded, within ArduPilot's fence storage; rally points a straight RTL reaches."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import shapely
+from shapely.geometry import LineString, Polygon, box
+
+from mission_planner.errors import InfeasiblePlan, InvalidOption
+from mission_planner.geofence import FenceOptions, plan_safety_net
+from mission_planner.geofence.band import fewest_chords
+from mission_planner.geofence.check import check_fence
+from mission_planner.mission import MavCmd
+from mission_planner.mission.check import mission_track_xy
+from mission_planner.mission.files import mission_file_text, read_plan_safety
+from mission_planner.mission.geofence import (
+    FENCE_STORAGE_BYTES,
+    FenceZone,
+    Geofence,
+    RallyPoint,
+    fence_from_items,
+)
+from mission_planner.missions import MissionOptions, plan_missions
+from mission_planner.planner import plan
+from tests.conftest import GEODATA
+
+SAMPLE = GEODATA / "sample_lake.geojson"
+
+
+@pytest.fixture(scope="module")
+def boat():
+    result = plan(SAMPLE, swath_width=60, turn_radius=25, iterations=300, vehicle="boat")
+    return result, plan_missions(result, MissionOptions())
+
+
+def test_the_greedy_chords_of_a_square_band_are_its_four_corners():
+    inner = box(1, 1, 9, 9)
+    outer = box(-1, -1, 11, 11)
+    ring = np.asarray(box(0, 0, 10, 10).segmentize(0.5).exterior.coords)[:-1]
+    kept = ring[fewest_chords(ring, outer, inner)]
+    p = Polygon(kept)
+    assert len(kept) <= 5 and p.contains(inner) and outer.contains(p)
+
+
+def test_storage_is_counted_as_ardupilot_does_and_items_read_back():
+    square = ((0.0, 0.0), (0.0, 0.001), (0.001, 0.001), (0.001, 0.0))
+    fence = Geofence(
+        (FenceZone(True, square), FenceZone(False, center=(0.0005, 0.0005), radius_m=5.0))
+    )
+    # header 4 + polygon 2 + 4 x 8 + circle 13 + end 1
+    assert fence.storage_bytes == 4 + 2 + 32 + 13 + 1
+    items = fence.mission_items()
+    assert [it.command for it in items] == [5001] * 4 + [5004]
+    assert all(it.param1 == 4 for it in items[:4]) and items[4].param1 == 5.0
+    assert fence_from_items(items) == fence
+    with pytest.raises(ValueError, match="3 or more"):
+        fence_from_items(items[:2])
+    one = Geofence((FenceZone(True, tuple((0.0, i * 1e-4) for i in range(83))),))
+    assert one.storage_bytes == FENCE_STORAGE_BYTES - 1  # 83 vertices: the most 672 bytes hold
+
+
+def test_every_track_is_inside_the_fence_with_clearance_and_the_fence_inside_the_water(boat):
+    result, produced = boat
+    net = plan_safety_net(result, produced, FenceOptions())
+    assert net.sets and not net.unfenced
+    lake = result.area.polygon.geoms[0]
+    shore = Polygon(lake.exterior).buffer(-2.5 + 1e-3)
+    islands = [Polygon(r).buffer(2.5 - 1e-3) for r in lake.interiors]
+    for fenced in net.sets:
+        missions = [m.mission for m in produced.missions if m.stem in fenced.stems]
+        check = check_fence(fenced.fence, missions, result.area.from_lonlat_xy)
+        assert check.inside and check.clearance_m >= 0.25 * (5 - 2.5) - 1e-6
+        assert fenced.fence.item_count <= 84 and fenced.fence.storage_bytes <= FENCE_STORAGE_BYTES
+        inclusion = fenced.zones_xy[0]
+        assert inclusion.inclusion and shore.contains(inclusion.shape)
+        exclusions = [z.shape for z in fenced.zones_xy[1:]]
+        reached = [k for k in islands if k.intersects(inclusion.shape)]
+        assert fenced.islands_fenced == len(reached) and fenced.islands_unfenced == 0
+        for island in reached:  # each island it reaches, with its margin, is excluded
+            assert any(e.contains(island) for e in exclusions)
+        free = shapely.difference(inclusion.shape, shapely.union_all(exclusions))
+        assert shapely.contains_xy(free, *fenced.rally_xy.T).all()
+        assert fenced.rally_reach_fraction == 1.0
+
+
+def test_rally_points_are_seen_in_a_straight_line_from_every_track_sample(boat):
+    result, produced = boat
+    fenced = plan_safety_net(result, produced, FenceOptions()).sets[0]
+    free = shapely.difference(
+        fenced.zones_xy[0].shape, shapely.union_all([z.shape for z in fenced.zones_xy[1:]])
+    )
+    for m in produced.missions[:2]:
+        track = mission_track_xy(m.mission, result.area.from_lonlat_xy)
+        for p in LineString(track).segmentize(100.0).coords:
+            near = fenced.rally_xy[np.argmin(np.hypot(*(fenced.rally_xy - p).T))]
+            assert free.buffer(1e-6).covers(LineString([p, near]))
+
+
+def test_a_fence_over_the_storage_becomes_one_per_mission_then_an_error(boat):
+    result, produced = boat
+    whole = plan_safety_net(result, produced, FenceOptions()).sets[0]
+    budget = whole.fence.item_count - 1
+    each = plan_safety_net(result, produced, FenceOptions(fence_points=budget))
+    assert each.per_mission and len(each.sets) == len(produced.missions)
+    for fenced in each.sets:
+        assert fenced.fence.storage_bytes <= 8 * budget
+        (mission,) = [m.mission for m in produced.missions if m.stem in fenced.stems]
+        assert check_fence(fenced.fence, [mission], result.area.from_lonlat_xy).inside
+    with pytest.raises(InfeasiblePlan, match=r"its fence needs \d+ points .* --fence-points 4"):
+        plan_safety_net(result, produced, FenceOptions(fence_points=4))
+
+
+@pytest.mark.parametrize(
+    ("options", "message"),
+    [
+        (FenceOptions(fence_margin_m=5.0), "--fence-margin must be from 0 up to"),
+        (FenceOptions(fence_margin_m=-1.0), "--fence-margin must be from 0 up to"),
+        (FenceOptions(fence_points=2), "--fence-points must be at least 3"),
+    ],
+)
+def test_bad_fence_options_are_refused(boat, options, message):
+    with pytest.raises(InvalidOption, match=message):
+        plan_safety_net(*boat, options)
+
+
+def test_the_plan_file_carries_the_fence_and_rally_as_qgc_loads_them(boat, tmp_path):
+    result, produced = boat
+    fenced = plan_safety_net(result, produced, FenceOptions()).sets[0]
+    planned = produced.missions[0]
+    path = tmp_path / "m.plan"
+    path.write_text(mission_file_text(planned.mission, ".plan", fenced.fence, fenced.rally))
+    doc = json.loads(path.read_text())
+    fence = doc["geoFence"]
+    assert fence["version"] == 2 and isinstance(fence["circles"], list)
+    assert all(p["version"] == 1 and isinstance(p["inclusion"], bool) for p in fence["polygons"])
+    assert all(len(v) == 2 for p in fence["polygons"] for v in p["polygon"])  # [lat, lon]
+    assert doc["rallyPoints"]["version"] == 2
+    assert all(len(p) == 3 for p in doc["rallyPoints"]["points"])
+    assert read_plan_safety(path) == (fenced.fence, fenced.rally)
+    assert fenced.rally[0].mission_item(0).command == MavCmd.NAV_RALLY_POINT
+    assert RallyPoint(1.0, 2.0, 3.7).mission_item(0).z == 3.0  # AP_Rally keeps whole metres
+
+
+def test_a_plane_fence_holds_its_tracks_by_twice_its_turn_radius():
+    result = plan(SAMPLE, swath_width=80, turn_radius=30, iterations=200, vehicle="plane")
+    produced = plan_missions(result, MissionOptions())
+    net = plan_safety_net(result, produced, FenceOptions())
+    for fenced in net.sets:
+        missions = [m.mission for m in produced.missions if m.stem in fenced.stems]
+        check = check_fence(fenced.fence, missions, result.area.from_lonlat_xy)
+        assert check.inside and check.clearance_m >= 60 - 1e-6
+        assert len(fenced.zones_xy) == 1  # a plane flies over islands
+    with pytest.raises(InvalidOption, match="a boat's"):
+        plan_safety_net(result, produced, FenceOptions(fence_margin_m=1.0))
