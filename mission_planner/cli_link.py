@@ -17,7 +17,8 @@ from pathlib import Path as FsPath
 from typing import Any, TextIO
 
 from mission_planner.defaults import DEFAULT_RESERVE
-from mission_planner.errors import InvalidOption, MissionPlannerError
+from mission_planner.errors import InvalidOption, MissionPlannerError, VehicleRejected
+from mission_planner.fileio import write_atomic
 from mission_planner.link import BACKENDS, connect
 from mission_planner.link.params import check_parameters, parameter_lines
 from mission_planner.link.types import (
@@ -29,10 +30,18 @@ from mission_planner.link.types import (
 from mission_planner.mission import (
     END_ACTIONS,
     PROFILES,
+    MissionItem,
     check_item_limit,
+    mission_file_text,
     read_mission,
     write_mission_file,
 )
+from mission_planner.mission.files import (
+    items_waypoints_text,
+    read_plan_safety,
+    read_waypoint_items,
+)
+from mission_planner.mission.geofence import fence_from_items, rally_from_items
 from mission_planner.mission.params import vehicle_parameters
 from mission_planner.missions import MissionOptions
 
@@ -291,17 +300,38 @@ def add_link_commands(subparsers: argparse._SubParsersAction) -> None:
         action="store_true",
         help="send even if the vehicle type differs from the one planned for",
     )
+    up.add_argument(
+        "--no-fence",
+        action="store_true",
+        help="leave the vehicle's fence as it is (default: send the fence the .plan carries, "
+        "or <stem>.fence.waypoints / fence.waypoints beside the mission file)",
+    )
+    up.add_argument(
+        "--no-rally", action="store_true", help="leave the vehicle's rally points as they are"
+    )
     up.set_defaults(func=upload_command)
 
     down = subparsers.add_parser("download", help="read the vehicle's mission into a file")
     _add_link_options(down)
     down.add_argument("--out", required=True, help="file to write (.plan, .waypoints, .geojson)")
     down.add_argument("--overwrite", action="store_true", help="replace --out if it exists")
+    _add_type_option(down, "mission", "what to read: fence and rally as .waypoints, all as .plan")
     down.set_defaults(func=download_command)
 
-    clear = subparsers.add_parser("clear", help="delete the mission on the vehicle")
+    clear = subparsers.add_parser("clear", help="delete the mission (fence, rally) on the vehicle")
     _add_link_options(clear)
+    _add_type_option(clear, "mission", "what to delete")
     clear.set_defaults(func=clear_command)
+
+
+#: MAV_MISSION_TYPE of each ``--type``.
+MISSION_TYPES = {"mission": 0, "fence": 1, "rally": 2, "all": 255}
+
+
+def _add_type_option(p: argparse.ArgumentParser, default: str, why: str) -> None:
+    p.add_argument(
+        "--type", choices=tuple(MISSION_TYPES), default=default, help=f"{why} (default {default})"
+    )
 
 
 def _timing(args: argparse.Namespace) -> ProtocolTiming:
@@ -339,6 +369,7 @@ def upload_command(args: argparse.Namespace) -> int:
     if args.max_items is not None:
         check_item_limit(len(mission.items), args.max_items, limit_name="--max-items")
     needs = vehicle_parameters(mission)
+    args.net = _safety_net_files(args)
     with _connect(args) as client:
         try:
             report = client.upload(
@@ -359,9 +390,72 @@ def upload_command(args: argparse.Namespace) -> int:
             ]
         else:
             lines = parameter_lines(check_parameters(client, needs, set_params=args.set_params))
-    _say(args, _summary(report, args.connection))
-    for line in lines:
-        _say(args, line)
+        _say(args, _summary(report, args.connection))
+        for line in lines:
+            _say(args, line)
+        return _upload_safety_net(args, client)
+
+
+def _safety_net_files(
+    args: argparse.Namespace,
+) -> tuple[list[MissionItem], list[MissionItem], dict[str, str]]:
+    """The fence and rally items to send with the mission (empty where skipped or absent),
+    and where they came from."""
+    source = FsPath(args.file)
+    if source.suffix.lower() == ".plan":
+        fence, rally = read_plan_safety(source)
+        fence_items, rally_items = (
+            fence.mission_items(),
+            [p.mission_item(k) for k, p in enumerate(rally)],
+        )
+        where = {"fence": source.name, "rally": source.name}
+    else:
+        fence_items, rally_items, where = [], [], {}
+        for kind, out in (("fence", fence_items), ("rally", rally_items)):
+            for name in (f"{source.stem}.{kind}.waypoints", f"{kind}.waypoints"):
+                if (source.parent / name).is_file():
+                    out += read_waypoint_items(source.parent / name)
+                    where[kind] = name
+                    break
+    try:
+        fence_from_items(fence_items, where.get("fence", "fence"))
+        rally_from_items(rally_items, where.get("rally", "rally"))
+    except ValueError as err:
+        raise InvalidOption(str(err)) from None
+    return (
+        [] if args.no_fence else fence_items,
+        [] if args.no_rally else rally_items,
+        where,
+    )
+
+
+def _upload_safety_net(args: argparse.Namespace, client: MissionClient) -> int:
+    """Send the fence, then the rally points, each verified; a refusal is an error of its own
+    (the mission is already reported, and stays on the vehicle)."""
+    fence, rally, where = args.net
+    if not fence and not rally:
+        if not (args.no_fence and args.no_rally):
+            _say(args, "no fence or rally points to send with this mission")
+        return 0
+    send = getattr(client, "upload_items", None)
+    if send is None:
+        raise InvalidOption(
+            f"the {client.backend} backend does not send fences or rally points: use "
+            "--backend pymavlink, or --no-fence --no-rally"
+        )
+    for name, items, mission_type in (("fence", fence, 1), ("rally", rally, 2)):
+        if not items:
+            continue
+        try:
+            report = send(items, mission_type, timeout_s=args.timeout, verify=not args.no_verify)
+        except (VehicleRejected, VerificationFailed) as err:
+            print(
+                f"{name} upload FAILED (the mission above is on the vehicle): {err}",
+                file=sys.stderr,
+            )
+            return 1
+        checked = "verified by read-back" if report.verified else "NOT verified (--no-verify)"
+        _say(args, f"uploaded the {name} from {where[name]}: {report.items} items, {checked}")
     return 0
 
 
@@ -391,21 +485,58 @@ def _connect(args: argparse.Namespace) -> MissionClient:
 
 
 def download_command(args: argparse.Namespace) -> int:
-    """Read the vehicle's mission and write it to ``--out`` (never over a file unasked)."""
-    if FsPath(args.out).exists() and not args.overwrite:
+    """Read the vehicle's mission (fence, rally, all) and write it to ``--out`` (never over a
+    file unasked): a fence or rally as .waypoints, all three as a .plan."""
+    out = FsPath(args.out)
+    if out.exists() and not args.overwrite:
         raise InvalidOption(f"{args.out} exists; pass --overwrite to replace it")
+    suffix = out.suffix.lower()
+    if args.type in ("fence", "rally") and suffix not in (".waypoints", ".txt"):
+        raise InvalidOption(f"--type {args.type} is written as .waypoints, not {suffix!r}")
+    if args.type == "all" and suffix != ".plan":
+        raise InvalidOption(
+            f"--type all is written as a .plan (mission, fence, rally), not {suffix!r}"
+        )
     with _connect(args) as client:
+        if args.type in ("fence", "rally"):
+            items = _download_kept(client, MISSION_TYPES[args.type], args.timeout)
+            write_atomic(out, items_waypoints_text(items))
+            _say(args, f"downloaded {len(items)} {args.type} items from {args.connection} to {out}")
+            return 0
         mission = client.download(timeout_s=args.timeout, progress=_progress(args, sys.stderr))
+        if args.type == "all":
+            fence = fence_from_items(_download_kept(client, 1, args.timeout), "the vehicle's fence")
+            rally = rally_from_items(_download_kept(client, 2, args.timeout), "its rally points")
+            write_atomic(out, mission_file_text(mission, ".plan", fence, rally))
+            _say(
+                args,
+                f"downloaded {len(mission.items)} mission items, {fence.item_count} fence items "
+                f"and {len(rally)} rally points from {args.connection} to {out}",
+            )
+            return 0
     target = write_mission_file(mission, args.out)
     _say(args, f"downloaded {len(mission.items)} items from {args.connection} to {target}")
     return 0
 
 
+def _download_kept(client: MissionClient, mission_type: int, timeout_s: float) -> list[MissionItem]:
+    read = getattr(client, "download_items", None)
+    if read is None:
+        raise InvalidOption(f"the {client.backend} backend does not read fences or rally points")
+    return read(mission_type, timeout_s=timeout_s)
+
+
 def clear_command(args: argparse.Namespace) -> int:
-    """Delete the vehicle's mission."""
+    """Delete the vehicle's mission, fence, rally points or all three."""
     with _connect(args) as client:
-        client.clear(timeout_s=args.timeout)
-    _say(args, f"cleared the mission on {args.connection}")
+        if args.type == "mission":
+            client.clear(timeout_s=args.timeout)
+        elif getattr(client, "upload_items", None) is None:
+            raise InvalidOption(f"the {client.backend} backend clears only the mission")
+        else:
+            client.clear(timeout_s=args.timeout, mission_type=MISSION_TYPES[args.type])  # type: ignore[call-arg]
+    what = {"all": "the mission, fence and rally points"}.get(args.type, f"the {args.type}")
+    _say(args, f"cleared {what} on {args.connection}")
     return 0
 
 

@@ -16,11 +16,12 @@ read-back decides.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import re
 import time
 from collections import deque
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -44,7 +45,11 @@ from mission_planner.link.types import (
     VehicleInfo,
     item_from_wire,
 )
-from mission_planner.link.verify import check_vehicle_type, read_back_report
+from mission_planner.link.verify import (
+    check_vehicle_type,
+    kept_read_back_report,
+    read_back_report,
+)
 from mission_planner.mission.files import vehicle_name_for_mav_type
 from mission_planner.mission.mavlink_enums import (
     INT_FRAME_OF,
@@ -134,6 +139,8 @@ class PymavlinkClient:
         self._op_start = 0.0
         self._closed = False
         self.vehicle = VehicleInfo(0, 0, MavType.GENERIC, MavAutopilot.INVALID)
+        #: the MISSION_TYPE the mission protocol messages carry (0 mission, 1 fence, 2 rally)
+        self._mission_type = _MISSION_TYPE_MISSION
 
     # ------------------------------------------------------------------ connection
 
@@ -262,7 +269,7 @@ class PymavlinkClient:
     def _for_us(self, msg: Any) -> bool:
         target = getattr(msg, "target_system", 0)
         return target in (0, self._mav.srcSystem) and (
-            getattr(msg, "mission_type", 0) == _MISSION_TYPE_MISSION
+            getattr(msg, "mission_type", 0) == self._mission_type
         )
 
     def _drain(self) -> None:
@@ -307,7 +314,7 @@ class PymavlinkClient:
             xi,
             yi,
             item.z,
-            _MISSION_TYPE_MISSION,
+            self._mission_type,
         )
 
     # ------------------------------------------------------------------ operations
@@ -380,7 +387,7 @@ class PymavlinkClient:
         up = _Transfer(
             items=items,
             count_msg=mavlink2.MAVLink_mission_count_message(
-                v.system_id, v.component_id, len(items), _MISSION_TYPE_MISSION
+                v.system_id, v.component_id, len(items), self._mission_type
             ),
             t0=time.monotonic(),
         )
@@ -512,7 +519,7 @@ class PymavlinkClient:
         self._drain()
         t0 = time.monotonic()
         request_list = mavlink2.MAVLink_mission_request_list_message(
-            v.system_id, v.component_id, _MISSION_TYPE_MISSION
+            v.system_id, v.component_id, self._mission_type
         )
         count = self._request(
             request_list,
@@ -533,7 +540,7 @@ class PymavlinkClient:
         while len(items) < count:
             seq = len(items)
             req = mavlink2.MAVLink_mission_request_int_message(
-                v.system_id, v.component_id, seq, _MISSION_TYPE_MISSION
+                v.system_id, v.component_id, seq, self._mission_type
             )
             self._send(req)
             sent_at = time.monotonic()
@@ -578,19 +585,86 @@ class PymavlinkClient:
                 v.system_id,
                 v.component_id,
                 MavMissionResult.MAV_MISSION_ACCEPTED,
-                _MISSION_TYPE_MISSION,
+                self._mission_type,
             )
         )
         return items
 
-    def clear(self, *, timeout_s: float = 15.0) -> None:
-        """Delete the vehicle's mission (MISSION_CLEAR_ALL, answered by MISSION_ACK)."""
+    @contextlib.contextmanager
+    def _of_type(self, mission_type: int) -> Iterator[None]:
+        """The mission protocol for a fence (1) or rally points (2) instead of the mission."""
+        before, self._mission_type = self._mission_type, mission_type
+        try:
+            yield
+        finally:
+            self._mission_type = before
+
+    def upload_items(
+        self,
+        items: Sequence[MissionItem],
+        mission_type: int,
+        *,
+        timeout_s: float = 60.0,
+        progress: Progress | None = None,
+        verify: bool = True,
+    ) -> UploadReport:
+        """Send a fence's or rally's items (numbered from 0) and verify them by read-back."""
+        with self._of_type(mission_type):
+            t0 = time.monotonic()
+            deadline = t0 + timeout_s
+            self._drain()
+            self._op_start = t0
+            up = self._transfer(items, deadline, timeout_s, progress)
+            if up.ack == "none":  # ERROR after the last item: a refusal of the whole, or late
+                refused = [t for t in self._linger_for_text(t0) if t.startswith("Fence")]
+                if refused:
+                    raise VehicleRejected(
+                        f"the vehicle refused the fence: {'; '.join(refused)} ({up.n} items "
+                        "offered); its fence is unchanged",
+                        "MAV_MISSION_ERROR",
+                    )
+            report = UploadReport(
+                backend=self.backend,
+                items=up.n,
+                ack=up.ack,
+                transfer_s=time.monotonic() - t0,
+                verify_s=0.0,
+                verified=False,
+                retransmissions=up.retransmissions,
+                count_resends=up.count_sends - 1,
+                statustexts=tuple(self._texts_since(t0)),
+            )
+            if not verify:
+                return report
+            t1 = time.monotonic()
+            got = self._download_items(max(1.0, deadline - t1), progress)
+            return kept_read_back_report(
+                report,
+                items,
+                got,
+                mission_type,
+                where=self._name,
+                verify_s=time.monotonic() - t1,
+            )
+
+    def download_items(self, mission_type: int, *, timeout_s: float = 60.0) -> list[MissionItem]:
+        """The vehicle's fence (1) or rally points (2), numbered from 0."""
+        with self._of_type(mission_type):
+            return self._download_items(timeout_s, None)
+
+    def clear(self, *, timeout_s: float = 15.0, mission_type: int = 0) -> None:
+        """Delete the vehicle's mission, fence (1), rally points (2) or all (255)
+        (MISSION_CLEAR_ALL, answered by MISSION_ACK)."""
+        with self._of_type(mission_type):
+            self._clear(timeout_s)
+
+    def _clear(self, timeout_s: float) -> None:
         v = self.vehicle
         self._drain()
         t0 = time.monotonic()
         self._request(
             mavlink2.MAVLink_mission_clear_all_message(
-                v.system_id, v.component_id, _MISSION_TYPE_MISSION
+                v.system_id, v.component_id, self._mission_type
             ),
             lambda m: (
                 m.get_type() == "MISSION_ACK"

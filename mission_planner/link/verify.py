@@ -39,6 +39,7 @@ __all__ = [
     "check_vehicle_type",
     "compare_items",
     "firmware_rules_name",
+    "kept_read_back_report",
     "read_back_report",
 ]
 
@@ -271,6 +272,46 @@ def check_vehicle_type(mission: Mission, vehicle: VehicleInfo, where: str) -> No
         f"MAV_TYPE {vehicle.mav_type} ({theirs}); re-plan with --vehicle {theirs} or pass "
         "--any-vehicle"
     )
+
+
+def kept_read_back_report(
+    report: UploadReport,
+    planned: Sequence[MissionItem],
+    vehicle_items: Sequence[MissionItem],
+    mission_type: int,
+    *,
+    where: str,
+    verify_s: float,
+) -> UploadReport:
+    """A fence's (1) or rally's (2) upload report completed by its read-back; raises
+    VerificationFailed. ArduPilot keeps lat/lon exactly (1e-7 degrees), a vertex's count
+    and a circle's radius (float) in param1, drops a fence item's z and frame (read back 0),
+    and keeps a rally point's altitude in whole metres (``sim.mock_safety_storage``)."""
+    what = "fence" if mission_type == 1 else "rally points"
+    diffs = []
+    if len(planned) != len(vehicle_items):
+        diffs.append(f"the vehicle holds {len(vehicle_items)} items, {len(planned)} were sent")
+    for want, got in zip(planned, vehicle_items, strict=False):
+        seq = want.seq
+        if want.command != got.command:
+            diffs.append(f"item {seq}: command {want.command} sent, the vehicle has {got.command}")
+            continue
+        for name, a, b in (("latitude", want.x, got.x), ("longitude", want.y, got.y)):
+            if not _same(a, b, _DEG_TOL):
+                diffs.append(f"item {seq}: {name} sent {a:.7f}, the vehicle has {b:.7f}")
+        if mission_type == 1 and not _same(
+            _f32(want.param1), got.param1, 1e-6 * max(1.0, abs(want.param1))
+        ):
+            diffs.append(f"item {seq}: param1 sent {want.param1:g}, the vehicle has {got.param1:g}")
+        if mission_type == 2 and math.trunc(want.z) != got.z:
+            diffs.append(f"item {seq}: altitude sent {want.z:g} m, the vehicle has {got.z:g} m")
+    done = dataclasses.replace(
+        report, verify_s=verify_s, verified=not diffs, differences=tuple(diffs)
+    )
+    if diffs:
+        shown = "; ".join(diffs[:5])
+        raise VerificationFailed(f"the {what} read back from {where} differs: {shown}", done)
+    return done
 
 
 def read_back_report(

@@ -16,6 +16,8 @@ mission protocol the way ArduPilot's ``MissionItemProtocol`` and ``AP_Mission`` 
   differently) and read back from that storage, item 0 being the vehicle's home; checked item
   by item against real ArduRover and ArduPlane read-backs (tests/link/test_sitl_records.py);
 * a few parameters (``sim.mock_params``), read and set with PARAM_REQUEST_READ/PARAM_SET;
+* the fence and rally points (MISSION_TYPE 1 and 2) kept and read back as ArduPilot does
+  (``sim.mock_safety_storage``), written only once the whole upload has arrived;
 * start-up as SITL does it (``MockTiming.boot_s``): initialising heartbeats, and NO_SPACE
   "Only 0 items are supported" to an upload meanwhile.
 
@@ -38,7 +40,7 @@ import socket
 import threading
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
@@ -54,6 +56,14 @@ from mission_planner.mission.mavlink_enums import (
 from mission_planner.mission.types import MissionItem
 from mission_planner.sim.mock_flight import FlightSim, MockFlight
 from mission_planner.sim.mock_params import MockParams
+from mission_planner.sim.mock_safety_storage import (
+    FENCE_TYPE,
+    RALLY_TYPE,
+    capacity,
+    fence_refusal,
+    store_fence_item,
+    store_rally_item,
+)
 from mission_planner.sim.mock_storage import (
     STORED_GLOBAL_FRAMES,
     e7,
@@ -143,6 +153,9 @@ class _Upload:
     last_receive: float
     last_request: float
     warned_item: bool = False
+    mission_type: int = 0
+    #: a fence's or rally's items, written only once the last has arrived
+    pending: list[MissionItem] = field(default_factory=list)
 
 
 class MockAutopilot:
@@ -187,6 +200,8 @@ class MockAutopilot:
         self._queue: list[tuple[float, int, _Link | None, bytes]] = []
         self._tie = itertools.count()
         self._storage: list[MissionItem] = [self._home_item()]
+        #: the fence and the rally points (MISSION_TYPE 1 and 2), numbered from 0
+        self._kept: dict[int, list[MissionItem]] = {FENCE_TYPE: [], RALLY_TYPE: []}
         self._upload: _Upload | None = None
         self._rebooting_until = 0.0
         self._reboot_armed = self.faults.reboot_after_items is not None
@@ -244,6 +259,16 @@ class MockAutopilot:
         """The stored mission as a GCS would read it back (item 0 is home)."""
         with self._lock:
             return (self._home_item(), *self._storage[1:])
+
+    def fence(self) -> tuple[MissionItem, ...]:
+        """The stored fence items, as a GCS would read them back."""
+        with self._lock:
+            return tuple(self._kept[FENCE_TYPE])
+
+    def rally(self) -> tuple[MissionItem, ...]:
+        """The stored rally points, as a GCS would read them back."""
+        with self._lock:
+            return tuple(self._kept[RALLY_TYPE])
 
     def set_faults(self, faults: Faults) -> None:
         """Change the injected faults while running (a reboot fault re-arms)."""
@@ -455,7 +480,7 @@ class MockAutopilot:
         self._reply(
             link,
             mavlink2.MAVLink_mission_ack_message(
-                msg.get_srcSystem(), msg.get_srcComponent(), result, 0
+                msg.get_srcSystem(), msg.get_srcComponent(), result, _type_of(msg)
             ),
         )
 
@@ -475,7 +500,10 @@ class MockAutopilot:
         if self._flight is not None and kind in ("COMMAND_LONG", "COMMAND_INT", "SET_MODE"):
             self._on_flight_command(link, msg)
             return
-        if getattr(msg, "mission_type", 0) != 0 and kind.startswith("MISSION_"):
+        mission_type = _type_of(msg)
+        known = mission_type in (0, FENCE_TYPE, RALLY_TYPE)
+        clear_all = kind == "MISSION_CLEAR_ALL" and mission_type == _TYPE_ALL
+        if kind.startswith("MISSION_") and not (known or clear_all):
             self._ack(link, msg, _R.MAV_MISSION_UNSUPPORTED)
             return
         if kind == "MISSION_COUNT":
@@ -489,7 +517,10 @@ class MockAutopilot:
             self._reply(
                 link,
                 mavlink2.MAVLink_mission_count_message(
-                    msg.get_srcSystem(), msg.get_srcComponent(), len(self._storage), 0
+                    msg.get_srcSystem(),
+                    msg.get_srcComponent(),
+                    len(self._store(mission_type)),
+                    mission_type,
                 ),
             )
         elif kind in ("MISSION_REQUEST_INT", "MISSION_REQUEST"):
@@ -498,9 +529,16 @@ class MockAutopilot:
             if self._upload is not None:
                 self._ack(link, msg, _R.MAV_MISSION_ERROR)
                 return
-            self._storage = [self._home_item()]
-            self._mission_changed()
+            if mission_type in (0, _TYPE_ALL):
+                self._storage = [self._home_item()]
+                self._mission_changed()
+            for kept, items in self._kept.items():
+                if mission_type in (kept, _TYPE_ALL):
+                    items.clear()
             self._ack(link, msg, _R.MAV_MISSION_ACCEPTED)
+
+    def _store(self, mission_type: int) -> list[MissionItem]:
+        return self._storage if mission_type == 0 else self._kept[mission_type]
 
     def _mission_changed(self) -> None:
         if self._flight is not None:
@@ -542,33 +580,47 @@ class MockAutopilot:
             self._ack(link, msg, _R.MAV_MISSION_DENIED)
             return
         count = int(msg.count)
-        room = 0 if self.booting else self.max_items
+        mission_type = _type_of(msg)
+        room = self.max_items if mission_type == 0 else capacity(mission_type)
+        room = 0 if self.booting else room
         if count > room:
             # MissionItemProtocol::handle_mission_count
             self._ack(link, msg, _R.MAV_MISSION_NO_SPACE)
             self._broadcast_text(4, f"Only {room} items are supported")
             self._upload = None
             return
-        del self._storage[max(1, count) :]
+        if mission_type == 0:
+            del self._storage[max(1, count) :]
         if count == 0:
             self._upload = None
-            self._mission_changed()
+            if mission_type == 0:
+                self._mission_changed()
+            else:
+                self._kept[mission_type].clear()
             self._ack(link, msg, _R.MAV_MISSION_ACCEPTED)
             return
         now = time.monotonic()
         self._upload = _Upload(
-            link, msg.get_srcSystem(), msg.get_srcComponent(), 0, count - 1, now, now
+            link,
+            msg.get_srcSystem(),
+            msg.get_srcComponent(),
+            0,
+            count - 1,
+            now,
+            now,
+            mission_type=mission_type,
         )
         self.stats.uploads_started += 1
         self._send_request(self._upload)
 
     def _send_request(self, up: _Upload) -> None:
+        t = up.mission_type
         if self.request_int:
             req: Any = mavlink2.MAVLink_mission_request_int_message(
-                up.sysid, up.compid, up.request_i, 0
+                up.sysid, up.compid, up.request_i, t
             )
         else:
-            req = mavlink2.MAVLink_mission_request_message(up.sysid, up.compid, up.request_i, 0)
+            req = mavlink2.MAVLink_mission_request_message(up.sysid, up.compid, up.request_i, t)
         self.stats.requests += 1
         up.last_request = time.monotonic()
         self._reply(up.link, req)
@@ -584,7 +636,7 @@ class MockAutopilot:
             self._reply(
                 up.link,
                 mavlink2.MAVLink_mission_ack_message(
-                    up.sysid, up.compid, _R.MAV_MISSION_OPERATION_CANCELLED, 0
+                    up.sysid, up.compid, _R.MAV_MISSION_OPERATION_CANCELLED, up.mission_type
                 ),
             )
             return
@@ -605,6 +657,9 @@ class MockAutopilot:
             return
         if (msg.get_srcSystem(), msg.get_srcComponent()) != (up.sysid, up.compid):
             self._ack(link, msg, _R.MAV_MISSION_DENIED)
+            return
+        if up.mission_type != 0:
+            self._on_kept_item(link, msg, is_int, up)
             return
         result, stored = store_item(msg, is_int, self.vehicle)
         if result != _R.MAV_MISSION_ACCEPTED or stored is None:
@@ -634,6 +689,35 @@ class MockAutopilot:
             return
         self._send_request(up)
 
+    def _on_kept_item(self, link: _Link, msg: Any, is_int: bool, up: _Upload) -> None:
+        """A fence or rally item: kept aside, written (fence: once valid) after the last."""
+        if _type_of(msg) != up.mission_type:
+            self._ack(link, msg, _R.MAV_MISSION_ERROR)
+            return
+        store = store_fence_item if up.mission_type == FENCE_TYPE else store_rally_item
+        result, stored = store(msg, is_int, up.request_i)
+        if result != _R.MAV_MISSION_ACCEPTED or stored is None:
+            self._ack(link, msg, result)
+            self._upload = None
+            self.stats.uploads_failed += 1
+            return
+        up.pending.append(stored)
+        up.last_receive = time.monotonic()
+        up.request_i += 1
+        if up.request_i <= up.request_last:
+            self._send_request(up)
+            return
+        self._upload = None
+        refusal = fence_refusal(up.pending) if up.mission_type == FENCE_TYPE else None
+        if refusal is not None:  # AC_PolyFence_loader::write_fence, then complete()
+            self.stats.uploads_failed += 1
+            self._broadcast_text(3, refusal)
+            self._ack(link, msg, _R.MAV_MISSION_ERROR)
+            return
+        self._kept[up.mission_type][:] = up.pending
+        self.stats.uploads_accepted += 1
+        self._ack(link, msg, _R.MAV_MISSION_ACCEPTED)
+
     def _reboot(self) -> None:
         """Lose all transfer state and go silent for ``reboot_s``; storage keeps what it got."""
         self._reboot_armed = False
@@ -649,16 +733,18 @@ class MockAutopilot:
             self._ack(link, msg, _R.MAV_MISSION_DENIED)
             return
         seq = int(msg.seq)
-        if seq != 0 and seq >= len(self._storage):
+        mission_type = _type_of(msg)
+        store = self._store(mission_type)
+        if (seq != 0 or mission_type != 0) and seq >= len(store):
             self._reply(
                 link,
                 mavlink2.MAVLink_mission_count_message(
-                    msg.get_srcSystem(), msg.get_srcComponent(), len(self._storage), 0
+                    msg.get_srcSystem(), msg.get_srcComponent(), len(store), mission_type
                 ),
             )
             self._ack(link, msg, _R.MAV_MISSION_ERROR)
             return
-        item = self._home_item() if seq == 0 else self._storage[seq]
+        item = self._home_item() if seq == 0 and mission_type == 0 else store[seq]
         sysid, compid = msg.get_srcSystem(), msg.get_srcComponent()
         p = (item.param1, item.param2, item.param3, item.param4)
         if is_int:
@@ -666,13 +752,13 @@ class MockAutopilot:
             if item.frame not in STORED_GLOBAL_FRAMES:
                 xi, yi = round(item.x), round(item.y)
             out: Any = mavlink2.MAVLink_mission_item_int_message(
-                sysid, compid, seq, item.frame, item.command, 0, 1, *p, xi, yi, item.z, 0
+                sysid, compid, seq, item.frame, item.command, 0, 1, *p, xi, yi, item.z, mission_type
             )
         else:
             # ArduPilot converts with single-precision floats: degrees * 1e-7f.
             x, y = legacy_xy(item)
             out = mavlink2.MAVLink_mission_item_message(
-                sysid, compid, seq, item.frame, item.command, 0, 1, *p, x, y, item.z, 0
+                sysid, compid, seq, item.frame, item.command, 0, 1, *p, x, y, item.z, mission_type
             )
         self._reply(link, out)
 
@@ -688,6 +774,15 @@ class MockAutopilot:
             y=e7(lon) / 1e7,
             z=stored_alt_m(alt),
         )
+
+
+#: MAV_MISSION_TYPE_ALL: MISSION_CLEAR_ALL of every type.
+_TYPE_ALL = 255
+
+
+def _type_of(msg: Any) -> int:
+    """A mission protocol message's MISSION_TYPE (0 mission, 1 fence, 2 rally, 255 all)."""
+    return int(getattr(msg, "mission_type", 0) or 0)
 
 
 if __name__ == "__main__":  # the documented command; the options live in sim/mock_cli.py
