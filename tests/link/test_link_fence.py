@@ -101,11 +101,13 @@ def test_a_fence_over_the_vehicle_s_storage_is_refused_and_the_old_one_kept():
     # 84 items pass the count check (672 / 8) but 84 vertices need 679 of the 672 bytes
     big = Geofence((FenceZone(True, _square(lat, lon, 0.01, 84)),))
     huge = Geofence((FenceZone(True, _square(lat, lon, 0.01, 85)),))
-    with MockAutopilot("boat", timing=FAST_MOCK) as mock:
-        with connect(mock.udp_connection, timing=FAST_GCS) as client:
-            assert client.upload_items(small.mission_items(), 1).verified
-            with pytest.raises(VehicleRejected, match="Fence exceeds storage size"):
-                client.upload_items(big.mission_items(), 1)
-            with pytest.raises(VehicleRejected, match="Only 84 items are supported"):
-                client.upload_items(huge.mission_items(), 1)
-            assert fence_from_items(client.download_items(1)) == small
+    with (
+        MockAutopilot("boat", timing=FAST_MOCK) as mock,
+        connect(mock.udp_connection, timing=FAST_GCS) as client,
+    ):
+        assert client.upload_items(small.mission_items(), 1).verified
+        with pytest.raises(VehicleRejected, match="Fence exceeds storage size"):
+            client.upload_items(big.mission_items(), 1)
+        with pytest.raises(VehicleRejected, match="Only 84 items are supported"):
+            client.upload_items(huge.mission_items(), 1)
+        assert fence_from_items(client.download_items(1)) == small

@@ -1,0 +1,130 @@
+"""The safety net of boat plans: fence points before and after simplification, islands fenced,
+the clearance from every mission's track to its fence (an independent check), water given up.
+
+    python bench/fence.py [--lakes sample_lake,lake_monticello_sc,...] [--time-limit S]
+
+Per lake, one boat plan at 60 m swath, 8 m turn radius, 5 m shore margin (fresh process),
+its missions (sorties), then the fence at 2.5 m fence margin within ArduPilot's 84-point
+(672-byte) fence storage. The check reads only what goes to the autopilot: the fence zones in
+degrees and the mission items (``geofence.check``). "given up" is the share of the lake outside
+every fence's free water (inside the inclusion, outside the exclusions). Writes
+bench/results/fence.json/.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from _common import SHARED_GEODATA, in_fresh_process, print_table, write_results
+
+LAKES = ("sample_lake", "lake_monticello_sc", "lake_jocassee_sc_nc", "lake_murray_sc_ne10m")
+
+
+def _one(lake: str, time_limit_s: float) -> dict:
+    import shapely
+
+    from mission_planner.geofence import FenceOptions, plan_safety_net
+    from mission_planner.geofence.check import check_fence
+    from mission_planner.missions import MissionOptions, plan_missions
+    from mission_planner.planner import plan
+
+    path = SHARED_GEODATA / f"{lake}.geojson"
+    if lake == "sample_lake":
+        from pathlib import Path
+
+        path = Path(__file__).resolve().parents[1] / "geodata" / "sample_lake.geojson"
+    t0 = time.perf_counter()
+    result = plan(
+        path,
+        swath_width=60,
+        turn_radius=8,
+        shore_margin_m=5,
+        vehicle="boat",
+        time_limit_s=time_limit_s,
+    )
+    produced = plan_missions(result, MissionOptions())
+    t1 = time.perf_counter()
+    net = plan_safety_net(result, produced, FenceOptions(fence_margin_m=2.5))
+    t2 = time.perf_counter()
+    clearances, inside = [], True
+    free = []
+    for fenced in net.sets:
+        missions = [m.mission for m in produced.missions if m.stem in fenced.stems]
+        check = check_fence(fenced.fence, missions, result.area.from_lonlat_xy)
+        inside &= check.inside
+        clearances.append(check.clearance_m)
+        shapes = [z.shape for z in fenced.zones_xy]
+        free.append(
+            shapely.difference(shapes[0], shapely.union_all(shapes[1:]))
+            if shapes[1:]
+            else shapes[0]
+        )
+    lake_area = result.area.polygon.area
+    kept = shapely.union_all(free).intersection(result.area.polygon).area if free else 0.0
+    points = [s.fence.item_count for s in net.sets]
+    return {
+        "lake": lake,
+        "missions": len(produced.missions),
+        "fences": "one" if not net.per_mission else "per mission",
+        "fenced": len(net.sets),
+        "unfenced": len(net.unfenced),
+        "unfenced_points": [u.points for u in net.unfenced],
+        "vertices_before": net.vertices_before,
+        "points_min": min(points, default=0),
+        "points_max": max(points, default=0),
+        "bytes_max": max((s.fence.storage_bytes for s in net.sets), default=0),
+        "islands": sum(len(p.interiors) for p in result.area.polygon.geoms),
+        "islands_fenced": sum(s.islands_fenced for s in net.sets),
+        "islands_unfenced": sum(s.islands_unfenced for s in net.sets),
+        "clearance_min_m": min(clearances, default=float("nan")),
+        "inside": inside,
+        "given_up": 1 - kept / lake_area,
+        "rally_points": sum(len(s.rally) for s in net.sets),
+        "rally_reach_min": min((s.rally_reach_fraction for s in net.sets), default=float("nan")),
+        "plan_s": t1 - t0,
+        "fence_s": t2 - t1,
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--lakes", default=",".join(LAKES))
+    ap.add_argument("--time-limit", type=float, default=10.0)
+    args = ap.parse_args()
+    rows = []
+    for lake in args.lakes.split(","):
+        row = in_fresh_process(_one, lake, args.time_limit)
+        row.setdefault("lake", lake)
+        print(row, flush=True)
+        rows.append(row)
+    table = print_table(
+        rows,
+        [
+            ("lake", "lake", ""),
+            ("missions", "missions", ""),
+            ("fences", "fences", ""),
+            ("fenced", "fenced", ""),
+            ("unfenced", "no fence (points needed)", ""),
+            ("unfenced_points", "needed", ""),
+            ("vertices_before", "outline vertices", ""),
+            ("points_min", "points min", ""),
+            ("points_max", "points max", ""),
+            ("bytes_max", "bytes max", ""),
+            ("islands", "islands", ""),
+            ("islands_fenced", "fenced islands", ""),
+            ("islands_unfenced", "left out", ""),
+            ("clearance_min_m", "clearance min m", ".2f"),
+            ("inside", "tracks inside", ""),
+            ("given_up", "water given up", ".2%"),
+            ("rally_points", "rally", ""),
+            ("rally_reach_min", "rally reach", ".3f"),
+            ("plan_s", "plan s", ".0f"),
+            ("fence_s", "fence s", ".1f"),
+        ],
+    )
+    write_results("fence", rows, table)
+
+
+if __name__ == "__main__":
+    main()
