@@ -45,7 +45,7 @@ def _one(lake: str, time_limit_s: float) -> dict:
     )
     produced = plan_missions(result, MissionOptions())
     t1 = time.perf_counter()
-    net = plan_safety_net(result, produced, FenceOptions(fence_margin_m=2.5))
+    net = plan_safety_net(result, produced.missions, FenceOptions(fence_margin_m=2.5))
     t2 = time.perf_counter()
     clearances, inside = [], True
     free = []

@@ -32,7 +32,7 @@ from mission_planner.summary import (
 
 if TYPE_CHECKING:
     from mission_planner.fileio import OutputSet
-    from mission_planner.geofence import FenceOptions, SafetyNet
+    from mission_planner.geofence import SafetyNet
 
 __all__ = ["build_parser", "main"]
 
@@ -260,7 +260,6 @@ class StageReporter:
 
 def _run_plan(args: argparse.Namespace) -> int:
     from mission_planner.fileio import OutputSet
-    from mission_planner.geofence import plan_safety_net
     from mission_planner.missions import plan_missions
     from mission_planner.output import path_feature_collection, plan_to_json, plot_plan
     from mission_planner.planner import plan
@@ -300,10 +299,8 @@ def _run_plan(args: argparse.Namespace) -> int:
         finish=args.finish,
     )
     produced = plan_missions(result, mission_options(args))  # checked: refuses before writing
-    net = None if args.no_geofence else plan_safety_net(result, produced, _fence_options(args))
+    net = produced.net
     summary = produced.summary
-    if net is not None:
-        summary = dataclasses.replace(summary, geofence=net.figures(summary.vehicle))
     result = dataclasses.replace(result, summary=summary)
     outputs.add("path.geojson", json.dumps(path_feature_collection(result.paths, result.area)))
     outputs.add("plan.json", plan_to_json(result))
@@ -326,12 +323,6 @@ def _run_plan(args: argparse.Namespace) -> int:
         if removed:
             print(f"removed {len(removed)} mission files of an earlier run: {removed[0]} ...")
     return 0
-
-
-def _fence_options(args: argparse.Namespace) -> FenceOptions:
-    from mission_planner.geofence import FenceOptions
-
-    return FenceOptions(args.fence_margin, args.fence_points, args.rally_points)
 
 
 def _add_net_files(outputs: OutputSet, net: SafetyNet, vehicle: str) -> None:

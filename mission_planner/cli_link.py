@@ -14,7 +14,7 @@ import contextlib
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path as FsPath
-from typing import Any, TextIO
+from typing import TYPE_CHECKING, Any, TextIO
 
 from mission_planner.defaults import DEFAULT_RESERVE
 from mission_planner.errors import InvalidOption, MissionPlannerError, VehicleRejected
@@ -44,6 +44,9 @@ from mission_planner.mission.files import (
 from mission_planner.mission.geofence import fence_from_items, rally_from_items
 from mission_planner.mission.params import vehicle_parameters
 from mission_planner.missions import MissionOptions
+
+if TYPE_CHECKING:
+    from mission_planner.geofence import FenceOptions
 
 __all__ = [
     "add_link_commands",
@@ -191,7 +194,18 @@ def mission_options(args: argparse.Namespace) -> MissionOptions:
         end=args.end,
         land_heading_deg=args.land_heading,
         turn_radius_m=getattr(args, "turn_radius", None),
+        geofence=_geofence_options(args),
     )
+
+
+def _geofence_options(args: argparse.Namespace) -> FenceOptions | None:
+    """The ``plan`` command's fence options; None where there are none (``--no-geofence``,
+    or a command without them)."""
+    if getattr(args, "no_geofence", True):
+        return None
+    from mission_planner.geofence import FenceOptions
+
+    return FenceOptions(args.fence_margin, args.fence_points, args.rally_points)
 
 
 # ------------------------------------------------------------------------ link commands

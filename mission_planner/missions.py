@@ -43,6 +43,7 @@ from mission_planner.summary import PlanSummary
 
 if TYPE_CHECKING:  # the campaign stage pulls in the solver and the water model: loaded on use
     from mission_planner.campaign import Campaign, CampaignLimits, SortieBuilder
+    from mission_planner.geofence import FenceOptions, SafetyNet
 
 __all__ = [
     "MissionOptions",
@@ -85,6 +86,8 @@ class MissionOptions:
     end: str | None = None
     land_heading_deg: float | None = None
     turn_radius_m: float | None = None
+    #: the safety net (:mod:`.geofence`): None draws no fence or rally points
+    geofence: FenceOptions | None = None
 
 
 @dataclass(frozen=True)
@@ -104,6 +107,8 @@ class PlannedMissions:
     missions: tuple[PlannedMission, ...]
     summary: PlanSummary
     campaign: Campaign | None = None
+    #: the fences and rally points (``MissionOptions.geofence``), None when not asked for
+    net: SafetyNet | None = None
 
 
 def plan_missions(result: Any, options: MissionOptions) -> PlannedMissions:
@@ -116,17 +121,19 @@ def plan_missions(result: Any, options: MissionOptions) -> PlannedMissions:
     limits = _limits(options, profile)
     whole, reason = _whole_missions(result, options, limits)
     campaign = None
+    builders = [_builder(result, options, profile, limits)] * len(result.tours)
     if whole is not None:
         missions = whole
     else:
         campaign = plan_campaign(
-            result,
-            [_builder(result, options, profile, limits)] * len(result.tours),
-            limits,
-            options.launches,
-            optimise=options.optimise,
+            result, builders, limits, options.launches, optimise=options.optimise
         )
         missions = _sortie_missions(campaign, len(result.tours))
+    net = None
+    if options.geofence is not None:
+        net, campaign, missions = _safety_net(
+            result, options.geofence, campaign, missions, builders
+        )
     refuse_missions_leaving_water(result, missions, options.arc_tolerance_m)
     shares = _share_coverage(result, missions, options, campaign)
     needs = tuple(vehicle_parameters([m.mission for m in missions]))
@@ -134,7 +141,33 @@ def plan_missions(result: Any, options: MissionOptions) -> PlannedMissions:
     if campaign is not None:
         figures = campaign_figures(result, campaign, missions, limits, reason, options)
     summary = result.summary.with_missions(shares, needs, figures)
-    return PlannedMissions(tuple(missions), summary, campaign)
+    if net is not None:
+        summary = replace(summary, geofence=net.figures(summary.vehicle))
+    return PlannedMissions(tuple(missions), summary, campaign, net)
+
+
+def _safety_net(
+    result: Any,
+    options: FenceOptions,
+    campaign: Campaign | None,
+    missions: list[PlannedMission],
+    builders: list[SortieBuilder],
+) -> tuple[SafetyNet, Campaign | None, list[PlannedMission]]:
+    """The fences and rally points; sorties whose own fence does not fit the vehicle's fence
+    storage are first cut in halves until it does (one pass that still does not is flown
+    without, and reported)."""
+    from mission_planner.campaign import recut_campaign
+    from mission_planner.geofence import fence_fits, plan_safety_net, refuse_unfenced
+
+    net = plan_safety_net(result, missions, options)
+    if net.unfenced and campaign is not None:
+        unfit = {k for k, m in enumerate(missions) if m.stem in {u.stem for u in net.unfenced}}
+        fits = fence_fits(result, options)
+        campaign = recut_campaign(campaign, builders, lambda s: fits(s.mission), unfit)
+        missions = _sortie_missions(campaign, len(result.tours))
+        net = plan_safety_net(result, missions, options)
+    refuse_unfenced(net, options)
+    return net, campaign, missions
 
 
 def _profile(options: MissionOptions) -> VehicleProfile:

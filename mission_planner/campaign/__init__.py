@@ -5,7 +5,7 @@ whenever one mission per vehicle would not fit, or launch sites are given.
 """
 
 from mission_planner.campaign.build import SortieBuilder
-from mission_planner.campaign.plan import CampaignLimits, plan_campaign
+from mission_planner.campaign.plan import CampaignLimits, plan_campaign, recut_campaign
 from mission_planner.campaign.sites import MAX_SITE_OFFSET_M
 from mission_planner.campaign.types import Campaign, LaunchSite, Sortie
 
@@ -17,4 +17,5 @@ __all__ = [
     "Sortie",
     "SortieBuilder",
     "plan_campaign",
+    "recut_campaign",
 ]

@@ -18,7 +18,7 @@ included; with several vehicles each vehicle's sorties are cut from its own tour
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -35,6 +35,7 @@ from mission_planner.campaign.sites import (
 from mission_planner.campaign.split import Cut, NoSortieFits, best_rotation, exact_split
 from mission_planner.campaign.types import Campaign, LaunchSite, Sortie
 from mission_planner.campaign.ways import StepFigures
+from mission_planner.coverage.types import TourStep
 from mission_planner.errors import InfeasiblePlan
 
 __all__ = ["CampaignLimits", "plan_campaign"]
@@ -93,6 +94,49 @@ def plan_campaign(
         "campaign optimiser (sorties re-solved from their sites)" if optimise else "exact split"
     )
     return Campaign(sites, tuple(numbered), limits.budget_m, method, limits.speed_m_s)
+
+
+def recut_campaign(
+    campaign: Campaign,
+    builders: Sequence[SortieBuilder],
+    also_fits: Callable[[Sortie], bool],
+    unfit: set[int],
+) -> Campaign:
+    """The campaign with its sorties numbered ``unfit`` (indices into ``campaign.sorties``)
+    cut in halves until every piece meets ``also_fits`` too (the safety net's: its fence fits
+    the vehicle's storage), each piece within the campaign's limits; a single pass that still
+    does not is kept as it is (its caller reports it)."""
+    sorties: list[Sortie] = []
+    for k, sortie in enumerate(campaign.sorties):
+        if k not in unfit:
+            sorties.append(sortie)
+            continue
+        builder = builders[sortie.vehicle]
+        site = campaign.sites[sortie.site]
+        sorties += _halved(builder, also_fits, sortie.vehicle, site, sortie.tour.steps)
+    numbered = []
+    for v in range(len(builders)):
+        mine = [s for s in sorties if s.vehicle == v]
+        numbered += [_numbered(s, n) for n, s in enumerate(mine, start=1)]
+    return replace(campaign, sorties=tuple(numbered))
+
+
+def _halved(
+    builder: SortieBuilder,
+    also_fits: Callable[[Sortie], bool],
+    vehicle: int,
+    site: LaunchSite,
+    steps: Sequence[TourStep],
+) -> list[Sortie]:
+    out: list[Sortie] = []
+    for piece in builder.build_fitting(vehicle, site, steps):
+        if piece.passes == 1 or also_fits(piece):
+            out.append(piece)
+            continue
+        half = piece.passes // 2
+        for part in (piece.tour.steps[:half], piece.tour.steps[half:]):
+            out += _halved(builder, also_fits, vehicle, site, part)
+    return out
 
 
 def balanced(sorties: Sequence[Sortie], vehicles: int) -> list[Sortie]:

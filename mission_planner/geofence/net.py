@@ -13,14 +13,15 @@ drive (straight from item to item, home again):
 * one fence for every mission when it fits; else one per mission (sortie), each round its own
   part of the lake. A mission whose own fence still does not fit (a long shoreline pass on a
   wiggly shore needs a vertex at every bend) gets none and is reported with the points it
-  needs; with ``fence_points`` given, that is an error;
+  needs; with ``fence_points`` given, that is an error (:func:`refuse_unfenced`). The
+  campaign first cuts such sorties in halves until their fences fit (:func:`fence_fits`);
 * islands are fenced nearest the path first while the storage lasts; the rest are reported.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -41,6 +42,7 @@ from mission_planner.mission.geofence import (
     Geofence,
     RallyPoint,
 )
+from mission_planner.mission.types import Mission
 from mission_planner.summary import (
     FenceSetFigures,
     GeofenceFigures,
@@ -48,7 +50,15 @@ from mission_planner.summary import (
     UnfencedFigures,
 )
 
-__all__ = ["FenceOptions", "FenceSet", "SafetyNet", "Unfenced", "plan_safety_net"]
+__all__ = [
+    "FenceOptions",
+    "FenceSet",
+    "SafetyNet",
+    "Unfenced",
+    "fence_fits",
+    "plan_safety_net",
+    "refuse_unfenced",
+]
 
 #: A boat's clearance from its tracks to the fence, as shares of the gap between the shore
 #: margin and the fence margin: half where the fence fits, a quarter where it must cut closer.
@@ -145,34 +155,29 @@ class _Needs:
     storage_bytes: int
 
 
-def plan_safety_net(result: object, produced: object, options: FenceOptions) -> SafetyNet:
-    """The fence and rally points of ``produced`` (PlannedMissions of the Plan ``result``)."""
-    budget = FENCE_STORAGE_BYTES // 8 if options.fence_points is None else options.fence_points
-    if budget < 3:
-        raise InvalidOption(f"--fence-points must be at least 3 (one polygon), got {budget}")
+def plan_safety_net(result: object, missions: Sequence[object], options: FenceOptions) -> SafetyNet:
+    """The fence and rally points of ``missions`` (PlannedMission values of the Plan
+    ``result``)."""
+    budget = _budget(options)
     shape = _Shape.of(result, options)
-    missions = list(produced.missions)  # type: ignore[attr-defined]
     area = result.area  # type: ignore[attr-defined]
-    tracks = {m.stem: mission_track_xy(m.mission, area.from_lonlat_xy) for m in missions}
+    stems = [m.stem for m in missions]  # type: ignore[attr-defined]
+    tracks = {
+        m.stem: mission_track_xy(m.mission, area.from_lonlat_xy)  # type: ignore[attr-defined]
+        for m in missions
+    }
     storage = 8 * budget
-    whole = shape.fence([tracks[m.stem] for m in missions], storage)
-    if (isinstance(whole, _Fitted) and whole.islands_unfenced == 0) or len(missions) == 1:
-        fitted = [(tuple(tracks), whole)]
+    whole = shape.fence([tracks[s] for s in stems], storage)
+    if (isinstance(whole, _Fitted) and whole.islands_unfenced == 0) or len(stems) == 1:
+        fitted = [(tuple(stems), whole)]
     else:
-        fitted = [((m.stem,), shape.fence([tracks[m.stem]], storage)) for m in missions]
+        fitted = [((s,), shape.fence([tracks[s]], storage)) for s in stems]
     sets, unfenced = [], []
     for stems, fit in fitted:
         if isinstance(fit, _Needs):
             unfenced.append(Unfenced(stems[0], fit.points, fit.storage_bytes))
             continue
         sets.append(_fence_set(stems, fit, [tracks[s] for s in stems], area, options, shape))
-    if unfenced and options.fence_points is not None:
-        worst = max(unfenced, key=lambda u: u.points)
-        raise InfeasiblePlan(
-            f"{worst.stem}: its fence needs {worst.points} points ({worst.storage_bytes} bytes), "
-            f"more than --fence-points {budget}"
-            + (f" ({len(unfenced)} missions do not fit)" if len(unfenced) > 1 else "")
-        )
     return SafetyNet(
         tuple(sets),
         tuple(unfenced),
@@ -181,6 +186,42 @@ def plan_safety_net(result: object, produced: object, options: FenceOptions) -> 
         budget_points=budget,
         vertices_before=shape.vertices_before,
     )
+
+
+def refuse_unfenced(net: SafetyNet, options: FenceOptions) -> None:
+    """With ``fence_points`` given (the user's own board), a mission left without a fence is
+    an error that names the points it needs."""
+    if not net.unfenced or options.fence_points is None:
+        return
+    worst = max(net.unfenced, key=lambda u: u.points)
+    more = f" ({len(net.unfenced)} missions do not fit)" if len(net.unfenced) > 1 else ""
+    raise InfeasiblePlan(
+        f"{worst.stem}: its fence needs {worst.points} points ({worst.storage_bytes} bytes), "
+        f"more than --fence-points {options.fence_points}{more}"
+    )
+
+
+def fence_fits(result: object, options: FenceOptions) -> Callable[[Mission], bool]:
+    """Whether one mission's own fence fits the vehicle's storage (as :func:`plan_safety_net`
+    draws it): the campaign re-cuts sorties whose fence does not."""
+    shape = _Shape.of(result, options)
+    storage = 8 * _budget(options)
+    from_lonlat = result.area.from_lonlat_xy  # type: ignore[attr-defined]
+
+    def fits(mission: Mission) -> bool:
+        track = mission_track_xy(mission, from_lonlat)
+        return isinstance(shape.fence([track], storage), _Fitted)
+
+    return fits
+
+
+def _budget(options: FenceOptions) -> int:
+    budget = FENCE_STORAGE_BYTES // 8 if options.fence_points is None else options.fence_points
+    if budget < 3:
+        raise InvalidOption(f"--fence-points must be at least 3 (one polygon), got {budget}")
+    if options.rally_points < 0:
+        raise InvalidOption(f"--rally-points must be >= 0, got {options.rally_points}")
+    return budget
 
 
 @dataclass(frozen=True)

@@ -11,7 +11,7 @@ import shapely
 from shapely.geometry import LineString, Polygon, box
 
 from mission_planner.errors import InfeasiblePlan, InvalidOption
-from mission_planner.geofence import FenceOptions, plan_safety_net
+from mission_planner.geofence import FenceOptions, plan_safety_net, refuse_unfenced
 from mission_planner.geofence.band import fewest_chords
 from mission_planner.geofence.check import check_fence
 from mission_planner.mission import MavCmd
@@ -65,7 +65,7 @@ def test_storage_is_counted_as_ardupilot_does_and_items_read_back():
 
 def test_every_track_is_inside_the_fence_with_clearance_and_the_fence_inside_the_water(boat):
     result, produced = boat
-    net = plan_safety_net(result, produced, FenceOptions())
+    net = plan_safety_net(result, produced.missions, FenceOptions())
     assert net.sets and not net.unfenced
     lake = result.area.polygon.geoms[0]
     shore = Polygon(lake.exterior).buffer(-2.5 + 1e-3)
@@ -89,7 +89,7 @@ def test_every_track_is_inside_the_fence_with_clearance_and_the_fence_inside_the
 
 def test_rally_points_are_seen_in_a_straight_line_from_every_track_sample(boat):
     result, produced = boat
-    fenced = plan_safety_net(result, produced, FenceOptions()).sets[0]
+    fenced = plan_safety_net(result, produced.missions, FenceOptions()).sets[0]
     free = shapely.difference(
         fenced.zones_xy[0].shape, shapely.union_all([z.shape for z in fenced.zones_xy[1:]])
     )
@@ -102,16 +102,37 @@ def test_rally_points_are_seen_in_a_straight_line_from_every_track_sample(boat):
 
 def test_a_fence_over_the_storage_becomes_one_per_mission_then_an_error(boat):
     result, produced = boat
-    whole = plan_safety_net(result, produced, FenceOptions()).sets[0]
+    whole = plan_safety_net(result, produced.missions, FenceOptions()).sets[0]
     budget = whole.fence.item_count - 1
-    each = plan_safety_net(result, produced, FenceOptions(fence_points=budget))
+    each = plan_safety_net(result, produced.missions, FenceOptions(fence_points=budget))
     assert each.per_mission and len(each.sets) == len(produced.missions)
     for fenced in each.sets:
         assert fenced.fence.storage_bytes <= 8 * budget
         (mission,) = [m.mission for m in produced.missions if m.stem in fenced.stems]
         assert check_fence(fenced.fence, [mission], result.area.from_lonlat_xy).inside
+    tiny = FenceOptions(fence_points=4)
+    net = plan_safety_net(result, produced.missions, tiny)
+    assert len(net.unfenced) == len(produced.missions) and not net.sets
     with pytest.raises(InfeasiblePlan, match=r"its fence needs \d+ points .* --fence-points 4"):
-        plan_safety_net(result, produced, FenceOptions(fence_points=4))
+        refuse_unfenced(net, tiny)
+
+
+def test_sorties_whose_fence_does_not_fit_are_cut_until_it_does(boat):
+    result, produced = boat
+    budget = 30
+    fenced = plan_missions(result, MissionOptions(geofence=FenceOptions(fence_points=budget)))
+    net = fenced.net
+    assert net is not None and len(fenced.missions) > len(produced.missions)
+    assert not net.unfenced  # every piece's fence fits (no single pass needs more here)
+    for planned in fenced.missions:
+        own = net.for_stem(planned.stem)
+        assert own is not None and own.fence.storage_bytes <= 8 * budget
+        check = check_fence(own.fence, [planned.mission], result.area.from_lonlat_xy)
+        assert check.inside
+    c = fenced.summary.campaign
+    assert c is not None and len(c.sorties) == len(fenced.missions)
+    assert sum(s.passes for s in c.sorties) == len(result.passes)
+    assert fenced.summary.geofence is not None and fenced.summary.mission_share_coverage >= 0.999
 
 
 @pytest.mark.parametrize(
@@ -124,12 +145,12 @@ def test_a_fence_over_the_storage_becomes_one_per_mission_then_an_error(boat):
 )
 def test_bad_fence_options_are_refused(boat, options, message):
     with pytest.raises(InvalidOption, match=message):
-        plan_safety_net(*boat, options)
+        plan_safety_net(boat[0], boat[1].missions, options)
 
 
 def test_the_plan_file_carries_the_fence_and_rally_as_qgc_loads_them(boat, tmp_path):
     result, produced = boat
-    fenced = plan_safety_net(result, produced, FenceOptions()).sets[0]
+    fenced = plan_safety_net(result, produced.missions, FenceOptions()).sets[0]
     planned = produced.missions[0]
     path = tmp_path / "m.plan"
     path.write_text(mission_file_text(planned.mission, ".plan", fenced.fence, fenced.rally))
@@ -148,11 +169,11 @@ def test_the_plan_file_carries_the_fence_and_rally_as_qgc_loads_them(boat, tmp_p
 def test_a_plane_fence_holds_its_tracks_by_twice_its_turn_radius():
     result = plan(SAMPLE, swath_width=80, turn_radius=30, iterations=200, vehicle="plane")
     produced = plan_missions(result, MissionOptions())
-    net = plan_safety_net(result, produced, FenceOptions())
+    net = plan_safety_net(result, produced.missions, FenceOptions())
     for fenced in net.sets:
         missions = [m.mission for m in produced.missions if m.stem in fenced.stems]
         check = check_fence(fenced.fence, missions, result.area.from_lonlat_xy)
         assert check.inside and check.clearance_m >= 60 - 1e-6
         assert len(fenced.zones_xy) == 1  # a plane flies over islands
     with pytest.raises(InvalidOption, match="a boat's"):
-        plan_safety_net(result, produced, FenceOptions(fence_margin_m=1.0))
+        plan_safety_net(result, produced.missions, FenceOptions(fence_margin_m=1.0))
