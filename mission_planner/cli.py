@@ -455,8 +455,11 @@ def _geofence_rows(g: GeofenceFigures) -> list[tuple[str, str]]:
             )
         else:
             what = f"one fence for every mission, {points[0]} of {g.budget_points} points"
-        isl = f"{islands} islands excluded (nearest the path first)" + (
-            f", {left} left out for storage" if left else ""
+        isl = (
+            f"{islands} island exclusions (nearest the path first)"
+            + (f", {left} islands left out for storage" if left else "")
+            if islands or left
+            else "no islands in it"
         )
         rows.append(("geofence", f"{what}; {where}{isl}; tracks >= {clearance:.2f} m inside"))
         rally = [f.rally_points for f in g.fences]

@@ -154,8 +154,8 @@ def _safety_net(
     builders: list[SortieBuilder],
 ) -> tuple[SafetyNet, Campaign | None, list[PlannedMission]]:
     """The fences and rally points; sorties whose own fence does not fit the vehicle's fence
-    storage are first cut in halves until it does (one pass that still does not is flown
-    without, and reported)."""
+    storage are first cut into the fewest pieces whose fences do (one pass that still does
+    not is flown without, and reported)."""
     from mission_planner.campaign import recut_campaign
     from mission_planner.geofence import fence_fits, plan_safety_net, refuse_unfenced
 

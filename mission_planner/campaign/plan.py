@@ -103,9 +103,9 @@ def recut_campaign(
     unfit: set[int],
 ) -> Campaign:
     """The campaign with its sorties numbered ``unfit`` (indices into ``campaign.sorties``)
-    cut in halves until every piece meets ``also_fits`` too (the safety net's: its fence fits
-    the vehicle's storage), each piece within the campaign's limits; a single pass that still
-    does not is kept as it is (its caller reports it)."""
+    cut into the fewest pieces in order that each meet ``also_fits`` too (the safety net's:
+    its fence fits the vehicle's storage) within the campaign's limits; a single pass that
+    still does not is kept as it is (its caller reports it)."""
     sorties: list[Sortie] = []
     for k, sortie in enumerate(campaign.sorties):
         if k not in unfit:
@@ -113,7 +113,7 @@ def recut_campaign(
             continue
         builder = builders[sortie.vehicle]
         site = campaign.sites[sortie.site]
-        sorties += _halved(builder, also_fits, sortie.vehicle, site, sortie.tour.steps)
+        sorties += _fenced_pieces(builder, also_fits, sortie.vehicle, site, sortie.tour.steps)
     numbered = []
     for v in range(len(builders)):
         mine = [s for s in sorties if s.vehicle == v]
@@ -121,21 +121,38 @@ def recut_campaign(
     return replace(campaign, sorties=tuple(numbered))
 
 
-def _halved(
+def _fenced_pieces(
     builder: SortieBuilder,
     also_fits: Callable[[Sortie], bool],
     vehicle: int,
     site: LaunchSite,
     steps: Sequence[TourStep],
 ) -> list[Sortie]:
+    """``steps`` as the fewest sorties in order that each meet the limits and ``also_fits``:
+    the longest prefix that does (a binary search, as a shorter prefix fits where a longer
+    one does), then the rest the same way."""
+
+    def good(piece: Sortie) -> bool:
+        return builder.fits(piece) and also_fits(piece)
+
     out: list[Sortie] = []
-    for piece in builder.build_fitting(vehicle, site, steps):
-        if piece.passes == 1 or also_fits(piece):
-            out.append(piece)
-            continue
-        half = piece.passes // 2
-        for part in (piece.tour.steps[:half], piece.tour.steps[half:]):
-            out += _halved(builder, also_fits, vehicle, site, part)
+    rest = tuple(steps)
+    while rest:
+        whole = builder.build_drivable(vehicle, site, rest)
+        if len(rest) == 1 or good(whole):
+            out.append(whole)
+            break
+        taken, best = 1, builder.build_drivable(vehicle, site, rest[:1])
+        lo, hi = 2, len(rest) - 1
+        while lo <= hi:
+            mid = (lo + hi) // 2
+            piece = builder.build_drivable(vehicle, site, rest[:mid])
+            if good(piece):
+                taken, best, lo = mid, piece, mid + 1
+            else:
+                hi = mid - 1
+        out.append(best)
+        rest = rest[taken:]
     return out
 
 
