@@ -2,10 +2,12 @@
 the clearance from every mission's track to its fence (an independent check), water given up.
 
     python bench/fence.py [--lakes sample_lake,lake_monticello_sc,...] [--time-limit S]
+                          [--swath 60] [--endurance 4] [--name fence]
 
 Per lake, one boat plan at 60 m swath, 8 m turn radius, 5 m shore margin (fresh process),
-its missions (sorties), then the fence at 2.5 m fence margin within ArduPilot's 84-point
-(672-byte) fence storage. The check reads only what goes to the autopilot: the fence zones in
+its missions (sorties) without a fence, then with the fence at 2.5 m fence margin within
+ArduPilot's 84-point (672-byte) fence storage: sorties whose fence does not fit are re-cut
+(columns "sorties" without and with the fence, and the campaign's km both ways). The check reads only what goes to the autopilot: the fence zones in
 degrees and the mission items (``geofence.check``). "given up" is the share of the lake outside
 every fence's free water (inside the inclusion, outside the exclusions). Writes
 bench/results/fence.json/.md.
@@ -18,10 +20,10 @@ import time
 
 from _common import SHARED_GEODATA, in_fresh_process, print_table, write_results
 
-LAKES = ("sample_lake", "lake_monticello_sc", "lake_jocassee_sc_nc", "lake_murray_sc_ne10m")
+LAKES = ("sample_lake", "lake_monticello_sc", "lake_jocassee_sc_nc")
 
 
-def _one(lake: str, time_limit_s: float) -> dict:
+def _one(lake: str, time_limit_s: float, swath_m: float, endurance_h: float) -> dict:
     import shapely
 
     from mission_planner.geofence import FenceOptions, plan_safety_net
@@ -43,10 +45,13 @@ def _one(lake: str, time_limit_s: float) -> dict:
         vehicle="boat",
         time_limit_s=time_limit_s,
     )
-    produced = plan_missions(result, MissionOptions())
+    bare = plan_missions(result, MissionOptions(endurance_h=endurance_h))
     t1 = time.perf_counter()
-    net = plan_safety_net(result, produced.missions, FenceOptions(fence_margin_m=2.5))
+    options = MissionOptions(endurance_h=endurance_h, geofence=FenceOptions(fence_margin_m=2.5))
+    produced = plan_missions(result, options)
     t2 = time.perf_counter()
+    net = produced.net
+    assert net is not None
     clearances, inside = [], True
     free = []
     for fenced in net.sets:
@@ -65,7 +70,11 @@ def _one(lake: str, time_limit_s: float) -> dict:
     points = [s.fence.item_count for s in net.sets]
     return {
         "lake": lake,
+        "swath_m": swath_m,
+        "sorties_bare": len(bare.missions),
         "missions": len(produced.missions),
+        "km_bare": sum(_km(m.mission) for m in bare.missions),
+        "km": sum(_km(m.mission) for m in produced.missions),
         "fences": "one" if not net.per_mission else "per mission",
         "fenced": len(net.sets),
         "unfenced": len(net.unfenced),
@@ -83,18 +92,27 @@ def _one(lake: str, time_limit_s: float) -> dict:
         "rally_points": sum(len(s.rally) for s in net.sets),
         "rally_reach_min": min((s.rally_reach_fraction for s in net.sets), default=float("nan")),
         "plan_s": t1 - t0,
-        "fence_s": t2 - t1,
+        "fence_s": t2 - t1,  # the missions again, with the fence and its re-cut
     }
+
+
+def _km(mission: object) -> float:
+    from mission_planner.mission import mission_length_m
+
+    return mission_length_m(mission.items) / 1000  # type: ignore[attr-defined]
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--lakes", default=",".join(LAKES))
     ap.add_argument("--time-limit", type=float, default=10.0)
+    ap.add_argument("--swath", type=float, default=60.0)
+    ap.add_argument("--endurance", type=float, default=4.0)
+    ap.add_argument("--name", default="fence")
     args = ap.parse_args()
     rows = []
     for lake in args.lakes.split(","):
-        row = in_fresh_process(_one, lake, args.time_limit)
+        row = in_fresh_process(_one, lake, args.time_limit, args.swath, args.endurance)
         row.setdefault("lake", lake)
         print(row, flush=True)
         rows.append(row)
@@ -102,7 +120,11 @@ def main() -> None:
         rows,
         [
             ("lake", "lake", ""),
-            ("missions", "missions", ""),
+            ("swath_m", "swath m", ".0f"),
+            ("sorties_bare", "sorties, no fence", ""),
+            ("missions", "sorties, fenced", ""),
+            ("km_bare", "km, no fence", ".1f"),
+            ("km", "km, fenced", ".1f"),
             ("fences", "fences", ""),
             ("fenced", "fenced", ""),
             ("unfenced", "no fence (points needed)", ""),
@@ -120,10 +142,10 @@ def main() -> None:
             ("rally_points", "rally", ""),
             ("rally_reach_min", "rally reach", ".3f"),
             ("plan_s", "plan s", ".0f"),
-            ("fence_s", "fence s", ".1f"),
+            ("fence_s", "missions + fence s", ".1f"),
         ],
     )
-    write_results("fence", rows, table)
+    write_results(args.name, rows, table)
 
 
 if __name__ == "__main__":

@@ -132,6 +132,10 @@ class WaterTransits:
         route = self.mesh.shortest_path(self._into_routing(a), self._into_routing(b))
         if route is None:
             return None
+        # a pose on a mesh corner starts the route twice there: the landing needs a direction
+        route = route[np.r_[True, np.hypot(*np.diff(route, axis=0).T) > 1e-9]]
+        if len(route) < 2:
+            return None
         r = self.turn_radius_m
         first = np.hypot(*(route[1] - route[0]))
         last = np.hypot(*(route[-1] - route[-2]))
