@@ -26,7 +26,7 @@ LAKES = ("sample_lake", "lake_monticello_sc", "lake_jocassee_sc_nc")
 def _one(lake: str, time_limit_s: float, swath_m: float, endurance_h: float) -> dict:
     import shapely
 
-    from mission_planner.geofence import FenceOptions, plan_safety_net
+    from mission_planner.geofence import FenceOptions
     from mission_planner.geofence.check import check_fence
     from mission_planner.missions import MissionOptions, plan_missions
     from mission_planner.planner import plan
