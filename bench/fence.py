@@ -7,10 +7,10 @@ the clearance from every mission's track to its fence (an independent check), wa
 Per lake, one boat plan at 60 m swath, 8 m turn radius, 5 m shore margin (fresh process),
 its missions (sorties) without a fence, then with the fence at 2.5 m fence margin within
 ArduPilot's 84-point (672-byte) fence storage: sorties whose fence does not fit are re-cut
-(columns "sorties" without and with the fence, and the campaign's km both ways). The check reads only what goes to the autopilot: the fence zones in
-degrees and the mission items (``geofence.check``). "given up" is the share of the lake outside
-every fence's free water (inside the inclusion, outside the exclusions). Writes
-bench/results/fence.json/.md.
+(columns "sorties" without and with the fence, and the campaign's km both ways). The check
+reads only what goes to the autopilot: the fence zones in degrees and the mission items
+(``geofence.check``). "given up" is the share of the lake outside every fence's free water
+(inside the inclusion, outside the exclusions). Writes bench/results/<--name>.json/.md.
 """
 
 from __future__ import annotations
