@@ -36,11 +36,7 @@ from mission_planner.mission import (
     read_mission,
     write_mission_file,
 )
-from mission_planner.mission.files import (
-    items_waypoints_text,
-    read_plan_safety,
-    read_waypoint_items,
-)
+from mission_planner.mission.files import items_waypoints_text, read_mission_safety
 from mission_planner.mission.geofence import fence_from_items, rally_from_items
 from mission_planner.mission.params import vehicle_parameters
 from mission_planner.missions import MissionOptions
@@ -414,31 +410,11 @@ def _safety_net_files(
     args: argparse.Namespace,
 ) -> tuple[list[MissionItem], list[MissionItem], dict[str, str]]:
     """The fence and rally items to send with the mission (empty where skipped or absent),
-    and where they came from."""
-    source = FsPath(args.file)
-    if source.suffix.lower() == ".plan":
-        fence, rally = read_plan_safety(source)
-        fence_items, rally_items = (
-            fence.mission_items(),
-            [p.mission_item(k) for k, p in enumerate(rally)],
-        )
-        where = {"fence": source.name, "rally": source.name}
-    else:
-        fence_items, rally_items, where = [], [], {}
-        for kind, out in (("fence", fence_items), ("rally", rally_items)):
-            for name in (f"{source.stem}.{kind}.waypoints", f"{kind}.waypoints"):
-                if (source.parent / name).is_file():
-                    out += read_waypoint_items(source.parent / name)
-                    where[kind] = name
-                    break
-    try:
-        fence_from_items(fence_items, where.get("fence", "fence"))
-        rally_from_items(rally_items, where.get("rally", "rally"))
-    except ValueError as err:
-        raise InvalidOption(str(err)) from None
+    and the files they came from."""
+    fence, rally, where = read_mission_safety(args.file)
     return (
-        [] if args.no_fence else fence_items,
-        [] if args.no_rally else rally_items,
+        [] if args.no_fence else fence.mission_items(),
+        [] if args.no_rally else [p.mission_item(k) for k, p in enumerate(rally)],
         where,
     )
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import math
+from typing import Any
 
 from mission_planner.defaults import FLOWN_VEHICLES
 
@@ -124,7 +125,52 @@ def add_simulate_command(sub: argparse._SubParsersAction) -> None:
         metavar="E,N",
         help="steady wind, m/s east and north (where it blows to); --wind=E,N when E < 0",
     )
+    p.add_argument(
+        "--fence-action",
+        type=int,
+        choices=range(7),
+        default=None,
+        metavar="N",
+        help="FENCE_ACTION on a breach of the mission's fence (the .plan's, or the fence files "
+        "beside the mission): 0 report, 1 RTL, 2 Hold, 3/4 SmartRTL (not simulated: RTL / "
+        "Hold), 5 disarm (default: fence.param's, boat 4, plane 1)",
+    )
+    p.add_argument("--no-fence", action="store_true", help="fly without the mission's fence")
     p.set_defaults(func=run_simulate)
+
+
+def _fence(args: argparse.Namespace, inputs: Any) -> tuple[Any, int]:
+    """The mission's fence as the simulated vehicle enforces it (None: none, or
+    ``--no-fence``), and FENCE_ACTION."""
+    from mission_planner.geofence.params import fence_parameters
+    from mission_planner.mission.files import read_mission_safety
+    from mission_planner.sim.fence_guard import FenceGuard
+
+    recommended = {n: v for n, v, _ in fence_parameters(inputs.vehicle)}
+    action = int(recommended["FENCE_ACTION"]) if args.fence_action is None else args.fence_action
+    if args.no_fence:
+        return None, action
+    fence, rally, _ = read_mission_safety(args.mission)
+    if not fence.zones:
+        return None, action
+    return FenceGuard.from_zones(fence.zones, rally, inputs.area.from_lonlat_xy), action
+
+
+def _fence_text(result: Any, inputs: Any, action: int) -> str:
+    """One line: the breach and what was done, or the track's least distance to the fence."""
+    if result.fence_breach is None:
+        return (
+            f"fence: no breach; the track came within {result.fence_clearance_m:.2f} m of it "
+            f"(FENCE_ACTION {action})"
+        )
+    import numpy as np
+
+    t, x, y, seq, where = result.fence_breach
+    lon, lat = inputs.area.to_lonlat(np.array([x]), np.array([y]))
+    return (
+        f"fence: BREACHED at item {seq}, {lon[0]:.6f},{lat[0]:.6f} after {t:.0f} s ({where}); "
+        f"flight: {result.track.end_reason}"
+    )
 
 
 def run_simulate(args: argparse.Namespace) -> int:
@@ -144,7 +190,10 @@ def run_simulate(args: argparse.Namespace) -> int:
         l1_period_s=args.l1_period,
         current_m_s=flow,
     )
-    result = simulate(inputs.mission, params, inputs.area.from_lonlat_xy)
+    guard, action = _fence(args, inputs)
+    result = simulate(
+        inputs.mission, params, inputs.area.from_lonlat_xy, fence=guard, fence_action=action
+    )
     speed = (
         f"{params.speed_m_s:g} m/s"
         if params.speed_m_s
@@ -171,6 +220,8 @@ def run_simulate(args: argparse.Namespace) -> int:
     print(text)
     for note in result.notes:
         print(f"note: {note}")
+    if guard is not None:
+        print(_fence_text(result, inputs, action))
     if written:
         print("wrote " + ", ".join(str(p) for p in written))
     return 0 if result.completed else 1

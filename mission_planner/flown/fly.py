@@ -45,6 +45,11 @@ from mission_planner.mission.mavlink_enums import ArduMode, MavCmd
 from mission_planner.mission.params import vehicle_parameters
 from mission_planner.mission.types import Mission, MissionItem
 
+AUTO_MODE = int(ArduMode.AUTO)
+#: Modes a failsafe (a fence breach, FENCE_ACTION) switches to from AUTO (Rover and Plane
+#: ``Mode::Number``): the flight is over there.
+FAILSAFE_MODES = {4: "HOLD", 5: "LOITER", 11: "RTL", 12: "SMART_RTL (Rover) / LOITER (Plane)"}
+
 __all__ = [
     "FlightClient",
     "FlightLog",
@@ -252,7 +257,7 @@ def _record(
     rows: list[tuple[float, float, float, float, float, int]] = []
     reached: list[int] = []
     current = navs[0] if navs else 0
-    armed_seen = False
+    armed_seen = in_auto = False
     t0: float | None = None
     last_heard = time.monotonic()
     end_reason, completed = "", False
@@ -294,6 +299,13 @@ def _record(
                 shown = len(reached)
                 say(f"reached item {event.seq} of {last_nav}")
         elif isinstance(event, VehicleState):
+            if event.armed and event.custom_mode == AUTO_MODE:
+                in_auto = True
+            elif event.armed and in_auto and event.custom_mode in FAILSAFE_MODES:
+                # a fence breach (or another failsafe) switched the vehicle out of AUTO
+                end_reason = f"left AUTO for {FAILSAFE_MODES[event.custom_mode]}" + (
+                    f" ({texts[-1]})" if texts else ""
+                )
             if event.armed:
                 armed_seen = True
             elif armed_seen:

@@ -17,7 +17,13 @@ from typing import Any
 
 from mission_planner.errors import InvalidOption
 from mission_planner.fileio import write_all_atomic
-from mission_planner.mission.geofence import FenceZone, Geofence, RallyPoint
+from mission_planner.mission.geofence import (
+    FenceZone,
+    Geofence,
+    RallyPoint,
+    fence_from_items,
+    rally_from_items,
+)
 from mission_planner.mission.mavlink_enums import GLOBAL_FRAMES, MavAutopilot, MavCmd, MavFrame
 from mission_planner.mission.profiles import PROFILES
 from mission_planner.mission.types import Mission, MissionItem, home_item
@@ -30,6 +36,7 @@ __all__ = [
     "plan_json",
     "read_geojson",
     "read_mission",
+    "read_mission_safety",
     "read_plan",
     "read_plan_safety",
     "read_waypoint_items",
@@ -149,6 +156,32 @@ def _geofence_json(fence: Geofence | None) -> dict[str, Any]:
             if z.center is not None
         ],
     }
+
+
+def read_mission_safety(
+    path: str | os.PathLike[str],
+) -> tuple[Geofence, tuple[RallyPoint, ...], dict[str, str]]:
+    """The fence and rally points that go with a mission file, and the files they came from:
+    a .plan's own, else ``<stem>.fence.waypoints`` or ``fence.waypoints`` (and the rally
+    files) beside it, as ``plan`` writes them. Empty where there are none."""
+    source = FsPath(path)
+    if source.suffix.lower() == ".plan":
+        fence, rally = read_plan_safety(source)
+        return fence, rally, {"fence": source.name, "rally": source.name}
+    found: dict[str, list[MissionItem]] = {"fence": [], "rally": []}
+    where: dict[str, str] = {}
+    for kind, items in found.items():
+        for name in (f"{source.stem}.{kind}.waypoints", f"{kind}.waypoints"):
+            if (source.parent / name).is_file():
+                items += read_waypoint_items(source.parent / name)
+                where[kind] = name
+                break
+    try:
+        fence = fence_from_items(found["fence"], where.get("fence", "fence"))
+        rally = rally_from_items(found["rally"], where.get("rally", "rally"))
+    except ValueError as err:
+        raise InvalidOption(str(err)) from None
+    return fence, rally, where
 
 
 def read_plan_safety(path: str | os.PathLike[str]) -> tuple[Geofence, tuple[RallyPoint, ...]]:

@@ -535,10 +535,17 @@ class MockAutopilot:
             for kept, items in self._kept.items():
                 if mission_type in (kept, _TYPE_ALL):
                     items.clear()
+            self._safety_changed()
             self._ack(link, msg, _R.MAV_MISSION_ACCEPTED)
 
     def _store(self, mission_type: int) -> list[MissionItem]:
         return self._storage if mission_type == 0 else self._kept[mission_type]
+
+    def _safety_changed(self) -> None:
+        if self._flight is not None:
+            self._flight.safety_changed(
+                tuple(self._kept[FENCE_TYPE]), tuple(self._kept[RALLY_TYPE])
+            )
 
     def _mission_changed(self) -> None:
         if self._flight is not None:
@@ -597,6 +604,7 @@ class MockAutopilot:
                 self._mission_changed()
             else:
                 self._kept[mission_type].clear()
+                self._safety_changed()
             self._ack(link, msg, _R.MAV_MISSION_ACCEPTED)
             return
         now = time.monotonic()
@@ -715,6 +723,7 @@ class MockAutopilot:
             self._ack(link, msg, _R.MAV_MISSION_ERROR)
             return
         self._kept[up.mission_type][:] = up.pending
+        self._safety_changed()
         self.stats.uploads_accepted += 1
         self._ack(link, msg, _R.MAV_MISSION_ACCEPTED)
 

@@ -23,8 +23,10 @@ from typing import Any
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
 from mission_planner.errors import MissionPlannerError
+from mission_planner.mission.geofence import fence_from_items, rally_from_items
 from mission_planner.mission.mavlink_enums import ArduMode, MavCmd
 from mission_planner.mission.types import Mission, MissionItem
+from mission_planner.sim.fence_guard import FenceGuard, fence_action_name
 from mission_planner.sim.local_frame import LocalProjection
 from mission_planner.sim.mock_params import MockParams
 from mission_planner.sim.vehicle import SimParams, SimVehicle
@@ -37,6 +39,7 @@ _MODES = {
     "plane": {0: "MANUAL", 10: "AUTO", 11: "RTL", 12: "LOITER", 15: "GUIDED"},
 }
 _R = mavlink2
+_HOLD, _RTL, _LOITER = 4, 11, 12
 _MSG_GLOBAL_POSITION_INT = 33
 _MSG_MISSION_CURRENT = 42
 _CPU_PER_TICK_S = 0.02
@@ -105,6 +108,8 @@ class MockFlight:
         self._last_idle_current = -1e9
         self._budget = 0.0
         self._mission: Mission | None = None
+        self._fence: tuple[MissionItem, ...] = ()
+        self._rally: tuple[MissionItem, ...] = ()
 
     # ------------------------------------------------------------------ what the GCS sends
 
@@ -116,6 +121,19 @@ class MockFlight:
             self._mission = Mission(items, self.vehicle, lat, lon, alt)
         self._sim = None
         self._last_current = None
+
+    def safety_changed(
+        self, fence: tuple[MissionItem, ...], rally: tuple[MissionItem, ...]
+    ) -> None:
+        """A fence or rally upload (or clear) completed: enforced from the next flight on."""
+        self._fence, self._rally = fence, rally
+
+    def _guard(self) -> FenceGuard | None:
+        """The stored fence, when FENCE_ENABLE is set (``sim.fence_guard``)."""
+        if not self._fence or self.parameters.get("FENCE_ENABLE", 0.0) != 1.0:
+            return None
+        zones = fence_from_items(self._fence, "the stored fence").zones
+        return FenceGuard.from_zones(zones, rally_from_items(self._rally), self._proj.to_xy)
 
     def command(self, command: int, p: tuple[float, ...]) -> tuple[int, list[Any]]:
         """COMMAND_LONG/INT: (MAV_RESULT, messages to broadcast)."""
@@ -206,6 +224,8 @@ class MockFlight:
                     start_xy=(x, y),
                     start_heading_rad=heading,
                     start_alt_m=alt,
+                    fence=self._guard(),
+                    fence_action=int(self.parameters.get("FENCE_ACTION", 1.0)),
                 )
             except MissionPlannerError as err:
                 self._sim = None
@@ -226,7 +246,11 @@ class MockFlight:
 
     @property
     def flying(self) -> bool:
-        return self.armed and self.mode == AUTO and self._sim is not None and not self._sim.done
+        sim = self._sim
+        if not self.armed or sim is None or sim.done:
+            return False
+        # after a fence breach with FENCE_ACTION RTL the simulator drives the way back
+        return self.mode == AUTO or (self.mode == _RTL and sim.fence_breach is not None)
 
     def tick(self, now: float) -> list[Any]:
         """Advance simulated time to ``now`` (wall) and return the messages it produced."""
@@ -298,11 +322,25 @@ class MockFlight:
         for kind, seq in sim.events[self._events_seen :]:
             if kind == "reached":
                 out.append(mavlink2.MAVLink_mission_item_reached_message(seq))
+            elif kind == "fence" and sim.fence_breach is not None:
+                out += self._breached(sim)
             elif kind == "landed" and self.vehicle == "plane":
                 self.armed = False
                 out.append(_text(6, "Auto disarmed"))
         self._events_seen = len(sim.events)
         return out
+
+    def _breached(self, sim: SimVehicle) -> list[Any]:
+        """The breach said, and the mode FENCE_ACTION switched to (``Rover::fence_check``)."""
+        action = fence_action_name(sim.fence_action)
+        if action == "hold":
+            self.mode = _HOLD if self.vehicle == "boat" else _LOITER
+        elif action == "rtl":
+            self.mode = _RTL
+        elif action == "disarm":
+            self.armed = False
+        where = sim.fence_breach[4] if sim.fence_breach is not None else ""
+        return [_text(2, f"Fence breached ({where}): {action}")]
 
     def _current(self, *, follow: bool = True) -> Any:
         """MISSION_CURRENT now; ``follow`` marks its seq as sent (the flight sends it again
@@ -315,6 +353,8 @@ class MockFlight:
             state = _R.MISSION_STATE_NO_MISSION
         elif sim is None:
             state = _R.MISSION_STATE_NOT_STARTED
+        elif sim.done and sim.fence_breach is not None:
+            state = _R.MISSION_STATE_PAUSED  # stopped by the fence: out of AUTO, not complete
         elif sim.done:
             state = _R.MISSION_STATE_COMPLETE
         elif self.flying:

@@ -55,6 +55,7 @@ from mission_planner.flown.track import FlownTrack
 from mission_planner.mission.mavlink_enums import MavCmd
 from mission_planner.mission.profiles import get_profile
 from mission_planner.mission.types import Mission, MissionItem
+from mission_planner.sim.fence_guard import CHECK_PERIOD_S, FenceGuard, fence_action_name
 
 __all__ = ["SimParams", "SimResult", "SimVehicle", "simulate"]
 
@@ -188,6 +189,10 @@ class SimResult:
     track: FlownTrack
     leg_errors: LegErrors
     notes: tuple[str, ...] = field(default=())
+    #: with a fence: the first breach (time s, x, y, NAV seq, zone), and the track's least
+    #: distance to a fence edge (metres)
+    fence_breach: tuple[float, float, float, int, str] | None = None
+    fence_clearance_m: float | None = None
 
     @property
     def time_s(self) -> float:
@@ -216,6 +221,8 @@ class SimVehicle:
         start_xy: tuple[float, float] | None = None,
         start_heading_rad: float | None = None,
         start_alt_m: float = 0.0,
+        fence: FenceGuard | None = None,
+        fence_action: int = 2,
     ) -> None:
         if any(it.command == MavCmd.DO_JUMP for it in mission.items):
             raise InvalidOption("the simulator does not follow DO_JUMP; fly missions without it")
@@ -249,6 +256,13 @@ class SimVehicle:
         self._no_crosstrack_next = False
         self._nav: _Nav | None = None
         self._loitering = params.vehicle == "boat"  # ArduRover's AUTO starts in Loiter
+        #: the fence the vehicle enforces (``sim.fence_guard``), FENCE_ACTION, and the first
+        #: breach: (time, x, y, NAV seq, which zone)
+        self.fence = fence
+        self.fence_action = fence_action
+        self.fence_breach: tuple[float, float, float, int, str] | None = None
+        self._next_fence_check = 0.0
+        self._returning: str | None = None  # RTL after a breach: where to
         first = self._first_target(1)
         if start_heading_rad is not None:
             self.heading = start_heading_rad
@@ -448,12 +462,24 @@ class SimVehicle:
         self.heading = _wrap(h + self.rate * dt)
         climb = p.climb_rate_m_s * dt
         self.z += max(-climb, min(climb, nav.alt_m - self.z))
+        if (
+            self.fence is not None
+            and self.fence_breach is None
+            and self.t >= self._next_fence_check
+        ):
+            self._next_fence_check = self.t + CHECK_PERIOD_S
+            where = self.fence.breach(self.x, self.y)
+            if where is not None:
+                self._on_breach(where)
+                return
         if nav.kind == "takeoff":
             if self.z >= nav.alt_m - 0.01:
                 self._complete(nav)
             return
         if self._arrived(nav):
-            if nav.kind == "land":
+            if self._returning is not None:
+                self._finish(self._returning, completed=False)
+            elif nav.kind == "land":
                 self.events.append(("landed", nav.seq))
                 self.z = 0.0
                 self._finish("landed", completed=True)
@@ -465,6 +491,26 @@ class SimVehicle:
                 self.vx = self.vy = 0.0
             else:
                 self._complete(nav)
+
+    def _on_breach(self, where: str) -> None:
+        """FENCE_ACTION on the first breach (``sim.fence_guard``): go on, stop, or RTL."""
+        assert self.fence is not None
+        self.fence_breach = (self.t, self.x, self.y, self.seq, where)
+        self.events.append(("fence", self.seq))
+        action = fence_action_name(self.fence_action)
+        said = f"fence breach at item {self.seq} ({where})"
+        if action == "report":
+            self.notes.append(f"{said}: FENCE_ACTION {self.fence_action} only reports it")
+        elif action in ("hold", "disarm"):
+            self._finish(f"{said}: {action} (FENCE_ACTION {self.fence_action})", completed=False)
+        else:
+            target = self.fence.return_point(self.x, self.y, self.home)
+            here = (self.x, self.y)
+            nav = _Nav("goto", self.seq, target, here, True, alt_m=self.z)
+            nav.acceptance_m = self.params.wp_radius_m
+            nav.leg_speed = _leg_speed(here, target, self.speed_cmd)
+            self._nav = nav
+            self._returning = f"{said}: RTL to ({target[0]:.0f}, {target[1]:.0f}) m, reached"
 
     def _position_control(self, nav: _Nav, dt: float) -> tuple[float, float]:
         """A boat's (ground speed, turn rate) wanted: move its target along the leg and steer
@@ -626,6 +672,8 @@ def simulate(
     *,
     record_every_s: float | None = None,
     start_xy: tuple[float, float] | None = None,
+    fence: FenceGuard | None = None,
+    fence_action: int = 2,
 ) -> SimResult:
     """Fly ``mission`` with the simulated vehicle, from home (or ``start_xy``: a boat that
     drifted before it was armed), until it ends or times out.
@@ -633,7 +681,9 @@ def simulate(
     The track keeps every step (or one sample per ``record_every_s``). Positions are metres in
     the frame of ``to_xy`` (lon, lat -> x, y), e.g. the lake's ``Area.from_lonlat_xy``.
     """
-    vehicle = SimVehicle(mission, params, to_xy, start_xy=start_xy)
+    vehicle = SimVehicle(
+        mission, params, to_xy, start_xy=start_xy, fence=fence, fence_action=fence_action
+    )
     dt = params.step_s()
     limit = params.time_limit_s
     if limit is None:
@@ -673,7 +723,16 @@ def simulate(
     )
     geometry = mission_geometry(mission, to_xy, require_passes=False)
     _, legs = geometry.cross_track(track)
-    return SimResult(track=track, leg_errors=legs, notes=tuple(vehicle.notes))
+    clearance = None
+    if fence is not None:
+        clearance = fence.closest_approach_m(np.column_stack([track.x_m, track.y_m]))
+    return SimResult(
+        track=track,
+        leg_errors=legs,
+        notes=tuple(vehicle.notes),
+        fence_breach=vehicle.fence_breach,
+        fence_clearance_m=clearance,
+    )
 
 
 def _mission_length_m(vehicle: SimVehicle) -> float:
