@@ -237,9 +237,15 @@ def _add_geofence_options(p: argparse.ArgumentParser) -> None:
         help=f"most rally points per fence (default {RALLY_MAX_POINTS}, AP_Rally's limit)",
     )
     p.add_argument(
+        "--no-fence-recut",
+        action="store_true",
+        help="fly a sortie whose fence does not fit the vehicle without one (default: cut it "
+        "into shorter sorties whose fences fit)",
+    )
+    p.add_argument(
         "--no-geofence",
         action="store_true",
-        help="write no fence, rally points or fence.param",
+        help="write no fence, rally points or fence.param (and cut no sortie for a fence)",
     )
 
 

@@ -201,7 +201,9 @@ def _geofence_options(args: argparse.Namespace) -> FenceOptions | None:
         return None
     from mission_planner.geofence import FenceOptions
 
-    return FenceOptions(args.fence_margin, args.fence_points, args.rally_points)
+    return FenceOptions(
+        args.fence_margin, args.fence_points, args.rally_points, recut=not args.no_fence_recut
+    )
 
 
 # ------------------------------------------------------------------------ link commands

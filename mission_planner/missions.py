@@ -160,7 +160,7 @@ def _safety_net(
     from mission_planner.geofence import fence_fits, plan_safety_net, refuse_unfenced
 
     net = plan_safety_net(result, missions, options)
-    if net.unfenced and campaign is not None:
+    if net.unfenced and campaign is not None and options.recut:
         unfit = {k for k, m in enumerate(missions) if m.stem in {u.stem for u in net.unfenced}}
         fits = fence_fits(result, options)
         campaign = recut_campaign(campaign, builders, lambda s: fits(s.mission), unfit)

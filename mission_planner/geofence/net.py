@@ -72,11 +72,14 @@ _QUAD_SEGS = 4
 class FenceOptions:
     """``fence_margin_m`` None: half a boat's shore margin; ``fence_points`` None: the
     fence storage of ArduPilot boards with 16 KB or more (84 points); ``rally_points``: the
-    most rally points (AP_Rally's 50 on those boards)."""
+    most rally points per fence (AP_Rally's 50 on those boards)."""
 
     fence_margin_m: float | None = None
     fence_points: int | None = None
     rally_points: int = RALLY_MAX_POINTS
+    #: cut sorties whose fence does not fit into shorter ones whose fences do (False: fly
+    #: them without a fence, reported)
+    recut: bool = True
 
 
 @dataclass(frozen=True)
