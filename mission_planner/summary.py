@@ -190,6 +190,8 @@ class FenceSetFigures:
     clearance_m: float
     islands_fenced: int
     islands_unfenced: int
+    #: (lon, lat, area m²) of each island the fence reaches but leaves unfenced (storage)
+    islands_left_out: tuple[tuple[float, float, float], ...]
     rally_points: int
     rally_reach_fraction: float
     rally_farthest_m: float

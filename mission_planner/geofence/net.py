@@ -94,6 +94,8 @@ class FenceSet:
     clearance_m: float
     islands_fenced: int
     islands_unfenced: int
+    #: the islands the inclusion reaches but the storage left unfenced: (lon, lat, area m²)
+    islands_left_out: tuple[tuple[float, float, float], ...]
     rally_reach_fraction: float
     rally_farthest_m: float
 
@@ -124,6 +126,7 @@ class SafetyNet:
                     s.clearance_m,
                     s.islands_fenced,
                     s.islands_unfenced,
+                    s.islands_left_out,
                     len(s.rally),
                     s.rally_reach_fraction,
                     s.rally_farthest_m,
@@ -233,6 +236,7 @@ class _Fitted:
     clearance_m: float
     islands_fenced: int
     islands_unfenced: int
+    left_out: tuple[Polygon, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -319,16 +323,16 @@ class _Shape:
         assert inclusion.polygon is not None
         reached = [k for k in islands if k.intersects(inclusion.polygon)]
         reached.sort(key=lambda k: float(shapely.distance(k, lines)))
-        unfenced = 0
+        left_out: list[Polygon] = []
         for island in reached:
             zone = exclusion_zone(island, keep_clear, clearance)
             if zone is None:
                 return None  # the track passes closer to this island than the clearance
             if zone.items > MAX_POLYGON_VERTICES or _bytes([*zones, zone]) > storage:
-                unfenced += 1
+                left_out.append(island)
                 continue
             zones.append(zone)
-        return _Fitted(tuple(zones), clearance, len(zones) - 1, unfenced)
+        return _Fitted(tuple(zones), clearance, len(zones) - 1, len(left_out), tuple(left_out))
 
 
 def _fence_set(
@@ -356,9 +360,17 @@ def _fence_set(
         clearance_m=float(shapely.distance(lines, edges)),
         islands_fenced=fit.islands_fenced,
         islands_unfenced=fit.islands_unfenced,
+        islands_left_out=tuple(_island_figures(k, area) for k in fit.left_out),
         rally_reach_fraction=rally.reach_fraction,
         rally_farthest_m=rally.farthest_m,
     )
+
+
+def _island_figures(island: Polygon, area: object) -> tuple[float, float, float]:
+    """Where an island left unfenced is (lon, lat of a point on it) and its area (m²)."""
+    p = island.representative_point()
+    lon, lat = area.to_lonlat(np.array([p.x]), np.array([p.y]))  # type: ignore[attr-defined]
+    return float(lon[0]), float(lat[0]), float(island.area)
 
 
 def _lonlat_zone(zone: MetreZone, area: object) -> FenceZone:

@@ -177,3 +177,21 @@ def test_a_plane_fence_holds_its_tracks_by_twice_its_turn_radius():
         assert len(fenced.zones_xy) == 1  # a plane flies over islands
     with pytest.raises(InvalidOption, match="a boat's"):
         plan_safety_net(result, produced.missions, FenceOptions(fence_margin_m=1.0))
+
+
+def test_islands_the_storage_cannot_hold_are_left_out_and_named(boat):
+    result, produced = boat
+    for planned in produced.missions:  # a sortie whose own fence excludes an island
+        (own,) = plan_safety_net(result, [planned], FenceOptions()).sets
+        if own.islands_fenced:
+            break
+    else:
+        pytest.fail("no sortie of the sample lake passes an island")
+    room = own.zones_xy[0].items + 1  # the inclusion fits, no exclusion does (13+ bytes)
+    (tight,) = plan_safety_net(result, [planned], FenceOptions(fence_points=room)).sets
+    assert tight.islands_fenced == 0 and tight.islands_unfenced == own.islands_fenced
+    assert len(tight.islands_left_out) == tight.islands_unfenced
+    x0, y0, x1, y1 = result.area.polygon.bounds
+    for lon, lat, area_m2 in tight.islands_left_out:
+        x, y = result.area.from_lonlat_xy(np.array([lon]), np.array([lat]))
+        assert x0 <= x[0] <= x1 and y0 <= y[0] <= y1 and area_m2 > 0
