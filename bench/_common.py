@@ -65,3 +65,17 @@ def write_results(name: str, rows: list[dict[str, Any]], table: str) -> None:
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / f"{name}.json").write_text(json.dumps(rows, indent=1) + "\n")
     (RESULTS / f"{name}.md").write_text(table + "\n")
+
+
+def shore_sites(area: Any, passes: Any, k: int) -> tuple:
+    """The shore points nearest k k-means centroids of the pass midpoints (seed 0), lon/lat."""
+    import numpy as np
+    from scipy.cluster.vq import kmeans2
+    from shapely.geometry import Point
+    from shapely.ops import nearest_points
+
+    mids = np.array([((p.a[0] + p.b[0]) / 2, (p.a[1] + p.b[1]) / 2) for p in passes])
+    centres, _ = kmeans2(mids, k, seed=0, minit="++")
+    shore = [nearest_points(area.polygon.boundary, Point(c))[0] for c in centres]
+    lon, lat = area.to_lonlat(np.array([p.x for p in shore]), np.array([p.y for p in shore]))
+    return tuple((float(a), float(b)) for a, b in zip(lon, lat, strict=True))

@@ -24,7 +24,14 @@ import tempfile
 import time
 from pathlib import Path
 
-from _common import RESULTS, SHARED_GEODATA, in_fresh_process, print_table, write_results
+from _common import (
+    RESULTS,
+    SHARED_GEODATA,
+    in_fresh_process,
+    print_table,
+    shore_sites,
+    write_results,
+)
 
 LAKES = (
     "lake_monticello_sc",
@@ -85,20 +92,6 @@ def _row(
     }
 
 
-def _shore_sites(area, passes, k: int) -> tuple:
-    """The shore points nearest k k-means centroids of the pass midpoints (seed 0), lon/lat."""
-    import numpy as np
-    from scipy.cluster.vq import kmeans2
-    from shapely.geometry import Point
-    from shapely.ops import nearest_points
-
-    mids = np.array([((p.a[0] + p.b[0]) / 2, (p.a[1] + p.b[1]) / 2) for p in passes])
-    centres, _ = kmeans2(mids, k, seed=0, minit="++")
-    shore = [nearest_points(area.polygon.boundary, Point(c))[0] for c in centres]
-    lon, lat = area.to_lonlat(np.array([p.x for p in shore]), np.array([p.y for p in shore]))
-    return tuple((float(a), float(b)) for a, b in zip(lon, lat, strict=True))
-
-
 def case(
     lake: str,
     swath: float,
@@ -130,8 +123,8 @@ def case(
     lon, lat = area.to_lonlat(np.array([start.x_m]), np.array([start.y_m]))
     site_sets = {
         "start": ((float(lon[0]), float(lat[0])),),
-        "3": _shore_sites(area, result.passes, 3),
-        str(many): _shore_sites(area, result.passes, many),
+        "3": shore_sites(area, result.passes, 3),
+        str(many): shore_sites(area, result.passes, many),
     }
     profile = get_profile("boat", speed_m_s=speed, turn_radius_m=radius)
     rows = []

@@ -2,7 +2,7 @@
 the clearance from every mission's track to its fence (an independent check), water given up.
 
     python bench/fence.py [--lakes sample_lake,lake_monticello_sc,...] [--time-limit S]
-                          [--swath 60] [--endurance 4] [--name fence]
+                          [--swath 60] [--endurance 4] [--sites 1] [--name fence]
 
 Per lake, one boat plan at 60 m swath, 8 m turn radius, 5 m shore margin (fresh process),
 its missions (sorties) without a fence, then with the fence at 2.5 m fence margin within
@@ -18,12 +18,12 @@ from __future__ import annotations
 import argparse
 import time
 
-from _common import SHARED_GEODATA, in_fresh_process, print_table, write_results
+from _common import SHARED_GEODATA, in_fresh_process, print_table, shore_sites, write_results
 
 LAKES = ("sample_lake", "lake_monticello_sc", "lake_jocassee_sc_nc")
 
 
-def _one(lake: str, time_limit_s: float, swath_m: float, endurance_h: float) -> dict:
+def _one(lake: str, time_limit_s: float, swath_m: float, endurance_h: float, sites: int) -> dict:
     import shapely
 
     from mission_planner.geofence import FenceOptions
@@ -45,9 +45,12 @@ def _one(lake: str, time_limit_s: float, swath_m: float, endurance_h: float) -> 
         vehicle="boat",
         time_limit_s=time_limit_s,
     )
-    bare = plan_missions(result, MissionOptions(endurance_h=endurance_h))
+    launches = shore_sites(result.area, result.passes, sites) if sites > 1 else None
+    bare = plan_missions(result, MissionOptions(endurance_h=endurance_h, launches=launches))
     t1 = time.perf_counter()
-    options = MissionOptions(endurance_h=endurance_h, geofence=FenceOptions(fence_margin_m=2.5))
+    options = MissionOptions(
+        endurance_h=endurance_h, launches=launches, geofence=FenceOptions(fence_margin_m=2.5)
+    )
     produced = plan_missions(result, options)
     t2 = time.perf_counter()
     net = produced.net
@@ -71,6 +74,7 @@ def _one(lake: str, time_limit_s: float, swath_m: float, endurance_h: float) -> 
     return {
         "lake": lake,
         "swath_m": swath_m,
+        "sites": sites,
         "sorties_bare": len(bare.missions),
         "missions": len(produced.missions),
         "km_bare": sum(_km(m.mission) for m in bare.missions),
@@ -109,10 +113,11 @@ def main() -> None:
     ap.add_argument("--swath", type=float, default=60.0)
     ap.add_argument("--endurance", type=float, default=4.0)
     ap.add_argument("--name", default="fence")
+    ap.add_argument("--sites", type=int, default=1, help="k-means launch sites (1: the start)")
     args = ap.parse_args()
     rows = []
     for lake in args.lakes.split(","):
-        row = in_fresh_process(_one, lake, args.time_limit, args.swath, args.endurance)
+        row = in_fresh_process(_one, lake, args.time_limit, args.swath, args.endurance, args.sites)
         row.setdefault("lake", lake)
         print(row, flush=True)
         rows.append(row)
@@ -121,6 +126,7 @@ def main() -> None:
         [
             ("lake", "lake", ""),
             ("swath_m", "swath m", ".0f"),
+            ("sites", "sites", ""),
             ("sorties_bare", "sorties, no fence", ""),
             ("missions", "sorties, fenced", ""),
             ("km_bare", "km, no fence", ".1f"),
