@@ -350,17 +350,7 @@ class PymavlinkClient:
             )
         if progress is not None:
             progress("upload", n, n)
-        report = UploadReport(
-            backend=self.backend,
-            items=n,
-            ack=up.ack,
-            transfer_s=time.monotonic() - t0,
-            verify_s=0.0,
-            verified=False,
-            retransmissions=up.retransmissions,
-            count_resends=up.count_sends - 1,
-            statustexts=tuple(self._texts_since(t0)),
-        )
+        report = self._transfer_report(up, t0)
         if not verify:
             return report
         t1 = time.monotonic()
@@ -372,6 +362,20 @@ class PymavlinkClient:
             self.vehicle,
             where=self._name,
             verify_s=time.monotonic() - t1,
+            statustexts=tuple(self._texts_since(t0)),
+        )
+
+    def _transfer_report(self, up: _Transfer, t0: float) -> UploadReport:
+        """What the transfer did, before any read-back."""
+        return UploadReport(
+            backend=self.backend,
+            items=up.n,
+            ack=up.ack,
+            transfer_s=time.monotonic() - t0,
+            verify_s=0.0,
+            verified=False,
+            retransmissions=up.retransmissions,
+            count_resends=up.count_sends - 1,
             statustexts=tuple(self._texts_since(t0)),
         )
 
@@ -623,17 +627,7 @@ class PymavlinkClient:
                         "offered); its fence is unchanged",
                         "MAV_MISSION_ERROR",
                     )
-            report = UploadReport(
-                backend=self.backend,
-                items=up.n,
-                ack=up.ack,
-                transfer_s=time.monotonic() - t0,
-                verify_s=0.0,
-                verified=False,
-                retransmissions=up.retransmissions,
-                count_resends=up.count_sends - 1,
-                statustexts=tuple(self._texts_since(t0)),
-            )
+            report = self._transfer_report(up, t0)
             if not verify:
                 return report
             t1 = time.monotonic()

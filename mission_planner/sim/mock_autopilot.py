@@ -671,9 +671,7 @@ class MockAutopilot:
             return
         result, stored = store_item(msg, is_int, self.vehicle)
         if result != _R.MAV_MISSION_ACCEPTED or stored is None:
-            self._ack(link, msg, result)
-            self._upload = None
-            self.stats.uploads_failed += 1
+            self._end_upload(link, msg, result)
             return
         seq = up.request_i
         if seq < len(self._storage):
@@ -697,6 +695,12 @@ class MockAutopilot:
             return
         self._send_request(up)
 
+    def _end_upload(self, link: _Link, msg: Any, result: int) -> None:
+        """An item that cannot be stored ends the upload with its MAV_MISSION result."""
+        self._ack(link, msg, result)
+        self._upload = None
+        self.stats.uploads_failed += 1
+
     def _on_kept_item(self, link: _Link, msg: Any, is_int: bool, up: _Upload) -> None:
         """A fence or rally item: kept aside, written (fence: once valid) after the last."""
         if _type_of(msg) != up.mission_type:
@@ -705,9 +709,7 @@ class MockAutopilot:
         store = store_fence_item if up.mission_type == FENCE_TYPE else store_rally_item
         result, stored = store(msg, is_int, up.request_i)
         if result != _R.MAV_MISSION_ACCEPTED or stored is None:
-            self._ack(link, msg, result)
-            self._upload = None
-            self.stats.uploads_failed += 1
+            self._end_upload(link, msg, result)
             return
         up.pending.append(stored)
         up.last_receive = time.monotonic()
