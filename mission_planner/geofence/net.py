@@ -291,9 +291,13 @@ class _Shape:
             if fit is not None and (smallest is None or fit.points < smallest.points):
                 smallest = fit
         if smallest is None:
+            shore = shapely.union_all([p.boundary for p in self.parts])
+            near = float(shapely.distance(lines, shore))
+            least = min(self.clearances())
             raise InfeasiblePlan(
-                "no fence fits between the shore and the missions: they come within "
-                f"{self.fence_margin_m:g} m of the fence margin; lower --fence-margin"
+                f"no fence fits between the shore and the missions: they come within "
+                f"{near:.2f} m of the shore, inside the {self.fence_margin_m:g} m fence margin "
+                f"plus the least clearance ({least:.2f} m); lower --fence-margin"
             )
         return smallest
 
