@@ -365,7 +365,9 @@ def _wrote_text(written: Sequence[object]) -> str:
     missions = len(names) - len(plan_files)
     if missions <= 2 * len(MISSION_SUFFIXES):
         return "wrote " + ", ".join(names)
-    return f"wrote {', '.join(plan_files)} and {missions} mission files"
+    fences = any(n.endswith((".param", "fence.waypoints")) for n in names)
+    what = "mission and fence files" if fences else "mission files"
+    return f"wrote {', '.join(plan_files)} and {missions} {what}"
 
 
 def _is_mission_file(name: str) -> bool:
@@ -473,8 +475,10 @@ def _geofence_rows(g: GeofenceFigures) -> list[tuple[str, str]]:
         rows.append(
             (
                 "rally points",
-                f"{sum(rally)} ({min(rally)}-{max(rally)} per fence): the nearest is in a "
-                f"straight line inside the fence from {100 * reach:.1f} % of the tracks",
+                f"{sum(rally)}"
+                + (f" ({min(rally)}-{max(rally)} per fence)" if len(rally) > 1 else "")
+                + ": the nearest is in a straight line inside the fence from "
+                f"{100 * reach:.1f} % of the tracks",
             )
         )
     if g.unfenced:
