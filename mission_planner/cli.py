@@ -271,6 +271,9 @@ def _run_plan(args: argparse.Namespace) -> int:
     from mission_planner.planner import plan
 
     _check_end_action(args)
+    geofence = mission_options(args).geofence
+    if geofence is not None:  # before minutes of work
+        geofence.check(args.vehicle, args.shore_margin)
     args.launches = _launches(args)
     outputs = OutputSet(args.out, overwrite=args.overwrite)
     single = args.vehicles == 1 and args.single_mission

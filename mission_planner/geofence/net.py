@@ -35,13 +35,13 @@ from mission_planner.geofence.rally import rally_points
 from mission_planner.geofence.zones import MetreZone, exclusion_zone, inclusion_zone
 from mission_planner.mission.check import mission_track_xy
 from mission_planner.mission.geofence import (
-    FENCE_STORAGE_BYTES,
     MAX_POLYGON_VERTICES,
     RALLY_MAX_POINTS,
     FenceZone,
     Geofence,
     RallyPoint,
 )
+from mission_planner.mission.profiles import PROFILES
 from mission_planner.mission.types import Mission
 from mission_planner.summary import (
     FenceSetFigures,
@@ -80,6 +80,25 @@ class FenceOptions:
     #: cut sorties whose fence does not fit into shorter ones whose fences do (False: fly
     #: them without a fence, reported)
     recut: bool = True
+
+    def check(self, vehicle: str, shore_margin_m: float) -> None:
+        """Refuse bad options before any planning (InvalidOption, naming the option)."""
+        if self.fence_points is not None and self.fence_points < 3:
+            raise InvalidOption(
+                f"--fence-points must be at least 3 (one polygon), got {self.fence_points}"
+            )
+        if self.rally_points < 0:
+            raise InvalidOption(f"--rally-points must be >= 0, got {self.rally_points}")
+        margin = self.fence_margin_m
+        if margin is None:
+            return
+        if vehicle != "boat":
+            raise InvalidOption("--fence-margin is a boat's: a plane's fence is sized by its turns")
+        if not (math.isfinite(margin) and 0 <= margin < shore_margin_m):
+            raise InvalidOption(
+                f"--fence-margin must be from 0 up to (not) the {shore_margin_m:g} m shore "
+                f"margin, got {margin:g} m: the fence must lie between the shore and the path"
+            )
 
 
 @dataclass(frozen=True)
@@ -164,7 +183,7 @@ class _Needs:
 def plan_safety_net(result: object, missions: Sequence[object], options: FenceOptions) -> SafetyNet:
     """The fence and rally points of ``missions`` (PlannedMission values of the Plan
     ``result``)."""
-    budget = _budget(options)
+    budget = _budget(options, result.summary.vehicle)  # type: ignore[attr-defined]
     shape = _Shape.of(result, options)
     area = result.area  # type: ignore[attr-defined]
     stems = [m.stem for m in missions]  # type: ignore[attr-defined]
@@ -211,7 +230,7 @@ def fence_fits(result: object, options: FenceOptions) -> Callable[[Mission], boo
     """Whether one mission's own fence fits the vehicle's storage (as :func:`plan_safety_net`
     draws it): the campaign re-cuts sorties whose fence does not."""
     shape = _Shape.of(result, options)
-    storage = 8 * _budget(options)
+    storage = 8 * _budget(options, result.summary.vehicle)  # type: ignore[attr-defined]
     from_lonlat = result.area.from_lonlat_xy  # type: ignore[attr-defined]
 
     def fits(mission: Mission) -> bool:
@@ -221,13 +240,11 @@ def fence_fits(result: object, options: FenceOptions) -> Callable[[Mission], boo
     return fits
 
 
-def _budget(options: FenceOptions) -> int:
-    budget = FENCE_STORAGE_BYTES // 8 if options.fence_points is None else options.fence_points
-    if budget < 3:
-        raise InvalidOption(f"--fence-points must be at least 3 (one polygon), got {budget}")
-    if options.rally_points < 0:
-        raise InvalidOption(f"--rally-points must be >= 0, got {options.rally_points}")
-    return budget
+def _budget(options: FenceOptions, vehicle: str) -> int:
+    """The fence points: the option's, else the vehicle profile's."""
+    if options.fence_points is not None:
+        return options.fence_points
+    return PROFILES[vehicle].fence_points
 
 
 @dataclass(frozen=True)
@@ -254,19 +271,11 @@ class _Shape:
         boat = result.summary.boat  # type: ignore[attr-defined]
         polygon = result.area.polygon  # type: ignore[attr-defined]
         parts = tuple(shapely.get_parts(polygon))
+        shore = 0.0 if boat is None else boat.shore_margin_m
+        options.check("plane" if boat is None else "boat", shore)
         if boat is None:
-            if options.fence_margin_m is not None:
-                raise InvalidOption(
-                    "--fence-margin is a boat's: a plane's fence is sized by its turns"
-                )
             return cls(False, parts, 0.0, 0.0, result.turn_radius_m)  # type: ignore[attr-defined]
-        shore = boat.shore_margin_m
         margin = shore / 2 if options.fence_margin_m is None else options.fence_margin_m
-        if not (math.isfinite(margin) and 0 <= margin < shore):
-            raise InvalidOption(
-                f"--fence-margin must be from 0 up to (not) the {shore:g} m shore margin, "
-                f"got {margin:g} m: the fence must lie between the shore and the path"
-            )
         return cls(True, parts, shore, margin, result.turn_radius_m)  # type: ignore[attr-defined]
 
     @property

@@ -11,6 +11,7 @@ from dataclasses import dataclass, replace
 from typing import Literal
 
 from mission_planner.errors import InvalidOption
+from mission_planner.mission.geofence import FENCE_STORAGE_BYTES
 from mission_planner.mission.mavlink_enums import MavAutopilot, MavType
 
 __all__ = ["END_ACTIONS", "PROFILES", "EndAction", "VehicleProfile", "get_profile"]
@@ -27,7 +28,8 @@ class VehicleProfile:
     655 is what ArduPilot fits in the mission storage of 16 KB-storage boards.
     ``speed_type`` is DO_CHANGE_SPEED's param1 (0 airspeed, 1 ground speed).
     ``endurance_h`` is how long one battery lasts at the survey speed: every sortie fits it,
-    less the reserve (``--endurance``, ``--reserve``).
+    less the reserve (``--endurance``, ``--reserve``). ``fence_points`` is what its fence
+    storage holds (``--fence-points``).
     """
 
     name: str
@@ -46,6 +48,10 @@ class VehicleProfile:
     takeoff_pitch_deg: float = 0.0
     land_approach_m: float = 0.0
     land_approach_alt_m: float = 0.0
+    #: fence points the vehicle stores: ArduPilot's AC_PolyFence_loader ``max_items()`` is
+    #: its fence storage / 8, and StorageManager.cpp gives Rover and Plane 672 bytes on boards
+    #: with 16 KB of storage or more (CubeOrange, SITL): 84 (``mission.geofence``)
+    fence_points: int = FENCE_STORAGE_BYTES // 8
 
     def __post_init__(self) -> None:
         for name in ("speed_m_s", "turn_radius_m", "acceptance_radius_m"):
