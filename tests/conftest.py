@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -48,3 +50,18 @@ def _compiled_solver() -> None:
     from mission_planner.coverage.solvers.native import warm_up
 
     warm_up()
+
+
+@functools.cache
+def sample_boat_plan() -> Any:
+    """The sample lake planned for a boat at 60 m swath, 25 m turns (300 iterations), once
+    per test session: the campaign, geofence and simulator tests all start from it."""
+    from mission_planner.planner import plan
+
+    return plan(
+        GEODATA / "sample_lake.geojson",
+        swath_width=60,
+        turn_radius=25,
+        iterations=300,
+        vehicle="boat",
+    )

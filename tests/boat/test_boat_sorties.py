@@ -24,7 +24,7 @@ from mission_planner.missions import (
     refuse_missions_leaving_water,
 )
 from mission_planner.planner import plan
-from tests.conftest import GEODATA
+from tests.conftest import GEODATA, sample_boat_plan
 
 SAMPLE = GEODATA / "sample_lake.geojson"
 ARGS = ["--vehicle", "boat", "--swath-width", "60", "--turn-radius", "25", "--iterations", "300"]
@@ -32,7 +32,7 @@ ARGS = ["--vehicle", "boat", "--swath-width", "60", "--turn-radius", "25", "--it
 
 @pytest.fixture(scope="module")
 def boat_plan():
-    return plan(SAMPLE, swath_width=60, turn_radius=25, iterations=300, vehicle="boat")
+    return sample_boat_plan()
 
 
 def _launch(result):

@@ -11,7 +11,7 @@ from mission_planner.mission import MavCmd
 from mission_planner.mission.build import flown_positions
 from mission_planner.missions import MissionOptions, plan_missions
 from mission_planner.planner import plan
-from tests.conftest import GEODATA
+from tests.conftest import GEODATA, sample_boat_plan
 
 SAMPLE = GEODATA / "sample_lake.geojson"
 GEOD = Geod(ellps="WGS84")
@@ -19,7 +19,7 @@ GEOD = Geod(ellps="WGS84")
 
 @pytest.fixture(scope="module")
 def boat_plan():
-    return plan(SAMPLE, swath_width=60, turn_radius=25, iterations=300, vehicle="boat")
+    return sample_boat_plan()
 
 
 def _geodesic_m(mission) -> float:

@@ -26,14 +26,14 @@ from mission_planner.mission.geofence import (
 )
 from mission_planner.missions import MissionOptions, plan_missions
 from mission_planner.planner import plan
-from tests.conftest import GEODATA
+from tests.conftest import GEODATA, sample_boat_plan
 
 SAMPLE = GEODATA / "sample_lake.geojson"
 
 
 @pytest.fixture(scope="module")
 def boat():
-    result = plan(SAMPLE, swath_width=60, turn_radius=25, iterations=300, vehicle="boat")
+    result = sample_boat_plan()
     return result, plan_missions(result, MissionOptions())
 
 

@@ -16,17 +16,17 @@ from mission_planner.link import connect
 from mission_planner.mission import MavCmd
 from mission_planner.mission.files import mission_file_text
 from mission_planner.missions import MissionOptions, plan_missions
-from mission_planner.planner import plan
 from mission_planner.sim.fence_guard import FenceGuard
 from mission_planner.sim.mock_autopilot import FlightSim, MockAutopilot
 from mission_planner.sim.vehicle import SimParams, simulate
+from tests.conftest import sample_boat_plan
 from tests.sim.sim_support import FAST_GCS, FAST_MOCK, SAMPLE
 
 
 @pytest.fixture(scope="module")
 def sortie():
     """The sample lake's shortest boat sortie with its fence and rally points, and the plan."""
-    result = plan(SAMPLE, swath_width=60, turn_radius=25, iterations=300, vehicle="boat")
+    result = sample_boat_plan()
     produced = plan_missions(result, MissionOptions(pass_markers=True, geofence=FenceOptions()))
     planned = min(produced.missions, key=lambda m: len(m.mission.items))
     fenced = produced.net.for_stem(planned.stem)
