@@ -473,6 +473,14 @@ def _geofence_rows(g: GeofenceFigures) -> list[tuple[str, str]]:
             else "no islands in it"
         )
         rows.append(("geofence", f"{what}; {where}{isl}; tracks >= {clearance:.2f} m inside"))
+        if g.recut is not None:
+            rows.append(
+                (
+                    "fence re-cut",
+                    f"{g.recut[0]} sorties whose fence did not fit were cut into {g.recut[1]} "
+                    "shorter ones whose fences do (--no-fence-recut: fly them unfenced)",
+                )
+            )
         rally = [f.rally_points for f in g.fences]
         reach = min(f.rally_reach_fraction for f in g.fences)
         rows.append(

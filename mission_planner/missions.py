@@ -163,9 +163,11 @@ def _safety_net(
     if net.unfenced and campaign is not None and options.recut:
         unfit = {k for k, m in enumerate(missions) if m.stem in {u.stem for u in net.unfenced}}
         fits = fence_fits(result, options)
+        before = len(campaign.sorties)
         campaign = recut_campaign(campaign, builders, lambda s: fits(s.mission), unfit)
         missions = _sortie_missions(campaign, len(result.tours))
-        net = plan_safety_net(result, missions, options)
+        recut = (len(unfit), len(unfit) + len(campaign.sorties) - before)
+        net = replace(plan_safety_net(result, missions, options), recut=recut)
     refuse_unfenced(net, options)
     return net, campaign, missions
 

@@ -226,6 +226,8 @@ class GeofenceFigures:
     fences: tuple[FenceSetFigures, ...]
     unfenced: tuple[UnfencedFigures, ...]
     parameters: tuple[ParamAdvice, ...]
+    #: (sorties whose fence did not fit, the sorties they were re-cut into), if any were
+    recut: tuple[int, int] | None = None
 
 
 #: The groups, written into the flat dictionary by their own fields.

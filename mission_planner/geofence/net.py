@@ -129,6 +129,8 @@ class SafetyNet:
     fence_margin_m: float
     budget_points: int
     vertices_before: int
+    #: sorties whose fence did not fit, and the sorties they were re-cut into (the campaign's)
+    recut: tuple[int, int] | None = None
 
     def figures(self, vehicle: str) -> GeofenceFigures:
         """The summary's figures of the net, with the parameters it needs on ``vehicle``."""
@@ -156,6 +158,7 @@ class SafetyNet:
                 UnfencedFigures(u.stem, u.points, u.storage_bytes) for u in self.unfenced
             ),
             parameters=tuple(ParamAdvice(*p) for p in fence_parameters(vehicle)),
+            recut=self.recut,
         )
 
     def for_stem(self, stem: str) -> FenceSet | None:

@@ -132,7 +132,10 @@ def test_sorties_whose_fence_does_not_fit_are_cut_until_it_does(boat):
     c = fenced.summary.campaign
     assert c is not None and len(c.sorties) == len(fenced.missions)
     assert sum(s.passes for s in c.sorties) == len(result.passes)
-    assert fenced.summary.geofence is not None and fenced.summary.mission_share_coverage >= 0.999
+    g = fenced.summary.geofence
+    assert g is not None and fenced.summary.mission_share_coverage >= 0.999
+    assert g.recut is not None and g.recut[1] > g.recut[0]
+    assert len(fenced.missions) - len(produced.missions) == g.recut[1] - g.recut[0]
 
 
 @pytest.mark.parametrize(
