@@ -57,6 +57,7 @@ def _run_resume(args: argparse.Namespace) -> int:
     from mission_planner.fileio import OutputSet
     from mission_planner.mission import MISSION_SUFFIXES, mission_file_text, read_mission
     from mission_planner.mission.build import mission_length_m
+    from mission_planner.mission.files import read_mission_safety
 
     plan_dir = FsPath(args.plan_dir)
     doc = _plan_doc(plan_dir)
@@ -80,8 +81,11 @@ def _run_resume(args: argparse.Namespace) -> int:
         )
     if water is not None:
         _check_in_water(resumed, water[0], _arc_tolerance_m(doc))
+    fence, rally, _ = read_mission_safety(plan_dir / f"{stem}.plan")
+    if fence.zones:
+        _check_in_fence(resumed, fence, water[0][0] if water is not None else _area(doc), stem)
     for suffix in MISSION_SUFFIXES:
-        outputs.add(name + suffix, mission_file_text(resumed, suffix))
+        outputs.add(name + suffix, mission_file_text(resumed, suffix, fence, rally))
     written = outputs.commit()
     start = restart_item(mission, current)
     length = mission_length_m(resumed.items)
@@ -154,19 +158,11 @@ def _water(doc: dict[str, Any], mission: Any) -> tuple[Any, Any] | None:
     summary = doc["summary"]
     if summary["vehicle"] != "boat":
         return None
-    if "lake" not in doc:
-        raise InvalidOption("plan.json has no lake outline (an older plan): plan it again")
-    import shapely.geometry
-    from shapely.geometry import MultiPolygon
-
     from mission_planner.boat import WaterTransits
     from mission_planner.boat.water import make_water
     from mission_planner.campaign.resume import water_way
-    from mission_planner.geo import Area
 
-    lake = shapely.geometry.shape(doc["lake"])
-    lake = lake if isinstance(lake, MultiPolygon) else MultiPolygon([lake])
-    area = Area.from_lonlat(lake, int(doc["crs"].split(":")[1]))
+    area = _area(doc)
     params = doc["parameters"]
     x, y = area.from_lonlat_xy(np.array([mission.home_lon_deg]), np.array([mission.home_lat_deg]))
     water = make_water(
@@ -179,6 +175,31 @@ def _water(doc: dict[str, Any], mission: Any) -> tuple[Any, Any] | None:
     transits = WaterTransits(water, params["turn_radius_m"])
     way = water_way(area.from_lonlat_xy, area.to_lonlat, transits.polyline)
     return (area, water), way
+
+
+def _area(doc: dict[str, Any]) -> Any:
+    """The lake plan.json keeps, in its own UTM metres."""
+    if "lake" not in doc:
+        raise InvalidOption("plan.json has no lake outline (an older plan): plan it again")
+    import shapely.geometry
+    from shapely.geometry import MultiPolygon
+
+    from mission_planner.geo import Area
+
+    lake = shapely.geometry.shape(doc["lake"])
+    lake = lake if isinstance(lake, MultiPolygon) else MultiPolygon([lake])
+    return Area.from_lonlat(lake, int(doc["crs"].split(":")[1]))
+
+
+def _check_in_fence(mission: Any, fence: Any, area: Any, stem: str) -> None:
+    """Refuse a resumed mission the sortie's fence would stop (it goes with it, in its .plan)."""
+    from mission_planner.geofence.check import check_fence
+
+    if not check_fence(fence, [mission], area.from_lonlat_xy).inside:
+        raise UnsafePlan(
+            f"the resumed mission leaves {stem}'s fence, which the vehicle would enforce; "
+            "resume from another item, or plan the rest again; nothing written"
+        )
 
 
 def _check_in_water(mission: Any, area_water: tuple[Any, Any], arc_tolerance_m: float) -> None:

@@ -12,9 +12,11 @@ from mission_planner.campaign.resume import restart_item
 from mission_planner.cli import main
 from mission_planner.flown.fly import fly
 from mission_planner.geo import load_area
+from mission_planner.geofence.check import check_fence
 from mission_planner.link import connect
 from mission_planner.mission import MavCmd, read_mission
 from mission_planner.mission.check import track_inside
+from mission_planner.mission.files import read_plan_safety
 from mission_planner.sim.mock_autopilot import FlightSim, MockAutopilot
 from mission_planner.sim.vehicle import SimParams
 from tests.conftest import GEODATA
@@ -66,6 +68,10 @@ def test_launch_sites_with_negative_longitudes_plan_a_campaign_and_resume_a_sort
     area = load_area(SAMPLE)
     safe = area.polygon.buffer(-5.0).buffer(0.5)
     assert track_inside(resumed, area.from_lonlat_xy, safe) == (1.0, None)  # by water
+    # the sortie's fence and rally points go with it, and hold the resumed way too
+    fence, rally = read_plan_safety(out / "mission_2.plan")
+    assert fence.zones and read_plan_safety(out / "resume_2.plan") == (fence, rally)
+    assert check_fence(fence, [resumed], area.from_lonlat_xy).inside
     assert main(["resume", str(out), "--sortie", "2", "--from-item", str(current)]) == 2
     assert "would overwrite resume_2" in capsys.readouterr().err
 
