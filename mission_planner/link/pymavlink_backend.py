@@ -479,10 +479,20 @@ class PymavlinkClient:
             return
         texts = self._linger_for_text(up.t0)
         said = f": {'; '.join(texts)}" if texts else ""
+        what = {1: "fence", 2: "rally points"}.get(self._mission_type, "mission")
+        remedy = _no_space_remedy(result, texts)
+        room = _stated_capacity(texts)
+        if self._mission_type == 1 and room:
+            remedy = (
+                f". This vehicle stores {room} fence points: re-plan with --fence-points {room}"
+            )
+        elif self._mission_type == 2 and room:
+            remedy = (
+                f". This vehicle stores {room} rally points: re-plan with --rally-points {room}"
+            )
         raise VehicleRejected(
-            f"the vehicle refused the mission with {mission_result_name(result)}{said} "
-            f"({self._acked_text(up.highest, up.n)}; {up.n} items offered)"
-            + _no_space_remedy(result, texts),
+            f"the vehicle refused the {what} with {mission_result_name(result)}{said} "
+            f"({self._acked_text(up.highest, up.n)}; {up.n} items offered)" + remedy,
             mission_result_name(result),
             _stated_capacity(texts),
         )
@@ -843,12 +853,12 @@ def _no_space_remedy(result: int, texts: Sequence[str]) -> str:
         return ""
     room = _stated_capacity(texts)
     if room is None:
-        return ". Re-plan with fewer items (--max-items N, --split)"
+        return ". Re-plan with fewer items (--max-items N: the survey is flown as more sorties)"
     if room == 0:
         return ". The vehicle is still starting up (0 items while it initialises); try again"
     return (
         f". This vehicle stores {room} items, home included; re-plan with --max-items {room} "
-        "(with --split for sorties)"
+        "(the survey is flown as sorties within it)"
     )
 
 
