@@ -1,8 +1,8 @@
 """The safety net of a plan's missions: the fence the autopilot enforces, and its rally points.
 
-``plan_safety_net(result, produced, FenceOptions())`` runs after the missions are built and
-checked (:func:`mission_planner.missions.plan_missions`), on the tracks the autopilot will
-drive (straight from item to item, home again):
+``plan_safety_net(result, missions, FenceOptions())`` runs on missions built and checked
+(:func:`mission_planner.missions.plan_missions` calls it with ``MissionOptions.geofence``),
+on the tracks the autopilot will drive (straight from item to item, home again):
 
 * a boat's inclusion polygon lies inside the lake by the fence margin (default half the
   shore margin) and holds every track plus the clearance; each island the polygon reaches is
@@ -14,7 +14,7 @@ drive (straight from item to item, home again):
   part of the lake. A mission whose own fence still does not fit (a long shoreline pass on a
   wiggly shore needs a vertex at every bend) gets none and is reported with the points it
   needs; with ``fence_points`` given, that is an error (:func:`refuse_unfenced`). The
-  campaign first cuts such sorties in halves until their fences fit (:func:`fence_fits`);
+  campaign first cuts such sorties into the fewest whose fences fit (:func:`fence_fits`);
 * islands are fenced nearest the path first while the storage lasts; the rest are reported.
 """
 
@@ -40,6 +40,7 @@ from mission_planner.mission.geofence import (
     FenceZone,
     Geofence,
     RallyPoint,
+    fence_storage_bytes,
 )
 from mission_planner.mission.profiles import PROFILES
 from mission_planner.mission.types import Mission
@@ -329,7 +330,7 @@ class _Shape:
         else:
             outer = _filled(_buffer(lines, 2 * clearance))
             band, islands = clearance, []
-        target = (storage - Geofence(()).storage_bytes - 2) // 8
+        target = (storage - fence_storage_bytes([0])) // 8  # vertices one polygon may have
         inclusion = inclusion_zone(outer, inner, band, target) if outer is not None else None
         if inclusion is None:
             return None
@@ -425,6 +426,4 @@ def _points(zones: Sequence[MetreZone]) -> int:
 
 
 def _bytes(zones: Sequence[MetreZone]) -> int:
-    return Geofence(()).storage_bytes + sum(
-        13 if z.polygon is None else 2 + 8 * z.items for z in zones
-    )
+    return fence_storage_bytes([None if z.polygon is None else z.items for z in zones])

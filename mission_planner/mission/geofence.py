@@ -31,6 +31,7 @@ __all__ = [
     "Geofence",
     "RallyPoint",
     "fence_from_items",
+    "fence_storage_bytes",
     "rally_from_items",
 ]
 
@@ -93,10 +94,7 @@ class Geofence:
     @property
     def storage_bytes(self) -> int:
         """What ArduPilot's fence storage needs for these zones, end marker included."""
-        size = _HEADER_BYTES + _END_BYTES
-        for z in self.zones:
-            size += _CIRCLE_BYTES if z.is_circle else _POLYGON_BYTES + _VERTEX_BYTES * z.items
-        return size
+        return fence_storage_bytes([None if z.is_circle else z.items for z in self.zones])
 
     def mission_items(self) -> list[MissionItem]:
         """The MISSION_TYPE_FENCE items, numbered from 0: every vertex carries its polygon's
@@ -131,6 +129,14 @@ class RallyPoint:
             y=self.lon_deg,
             z=float(math.trunc(self.alt_m)),
         )
+
+
+def fence_storage_bytes(zones: Sequence[int | None]) -> int:
+    """ArduPilot's fence storage for zones given as vertex counts (None: a circle)."""
+    size = _HEADER_BYTES + _END_BYTES
+    for n in zones:
+        size += _CIRCLE_BYTES if n is None else _POLYGON_BYTES + _VERTEX_BYTES * n
+    return size
 
 
 def _fence_item(seq: int, command: int, param1: float, lat: float, lon: float) -> MissionItem:
