@@ -445,12 +445,12 @@ def format_summary(s: PlanSummary) -> str:
     for need in s.vehicle_parameters or ():
         rows.append(("vehicle needs", f"{need.name} {need.wanted}: {need.why}"))
     if s.geofence is not None:
-        rows += _geofence_rows(s.geofence)
+        rows += _geofence_rows(s.geofence, s.vehicle)
     width = max(len(k) for k, _ in rows)
     return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)
 
 
-def _geofence_rows(g: GeofenceFigures) -> list[tuple[str, str]]:
+def _geofence_rows(g: GeofenceFigures, vehicle: str) -> list[tuple[str, str]]:
     """The fences, what did not fit, the rally points and the parameters to set."""
     rows = []
     if g.fences:
@@ -472,6 +472,8 @@ def _geofence_rows(g: GeofenceFigures) -> list[tuple[str, str]]:
             if islands or left
             else "no islands in it"
         )
+        if vehicle != "boat":  # a plane's fence holds its tracks, islands or not
+            where, isl = "", "round the tracks by twice the turn radius"
         rows.append(("geofence", f"{what}; {where}{isl}; tracks >= {clearance:.2f} m inside"))
         if g.recut is not None:
             rows.append(
