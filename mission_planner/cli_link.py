@@ -383,6 +383,11 @@ def upload_command(args: argparse.Namespace) -> int:
     needs = vehicle_parameters(mission)
     args.net = _safety_net_files(args)
     with _connect(args) as client:
+        if (args.net[0] or args.net[1]) and getattr(client, "upload_items", None) is None:
+            raise InvalidOption(  # before the mission goes up, not after
+                f"the {client.backend} backend does not send fences or rally points: use "
+                "--backend pymavlink, or --no-fence --no-rally"
+            )
         try:
             report = client.upload(
                 mission,
@@ -429,12 +434,7 @@ def _upload_safety_net(args: argparse.Namespace, client: MissionClient) -> int:
         if not (args.no_fence and args.no_rally):
             _say(args, "no fence or rally points to send with this mission")
         return 0
-    send = getattr(client, "upload_items", None)
-    if send is None:
-        raise InvalidOption(
-            f"the {client.backend} backend does not send fences or rally points: use "
-            "--backend pymavlink, or --no-fence --no-rally"
-        )
+    send = client.upload_items  # type: ignore[attr-defined]  # checked before the mission
     for name, items, mission_type in (("fence", fence, 1), ("rally", rally, 2)):
         if not items:
             continue

@@ -67,3 +67,19 @@ def test_mavsdk_reports_the_vehicle_refusal():
             client.upload(boat_mission(4), timeout_s=10)
         assert mock.stats.items_stored == 0
     assert err.value.result == "TOO_MANY_MISSION_ITEMS"
+
+
+def test_mavsdk_refuses_a_plan_with_a_fence_before_sending_the_mission(tmp_path, capsys):
+    from mission_planner.mission.files import mission_file_text
+    from mission_planner.mission.geofence import FenceZone, Geofence
+
+    mission = boat_mission(4)
+    lat, lon = mission.home_lat_deg, mission.home_lon_deg
+    square = ((lat, lon), (lat, lon + 0.01), (lat + 0.01, lon + 0.01), (lat + 0.01, lon))
+    path = tmp_path / "fenced.plan"
+    path.write_text(mission_file_text(mission, ".plan", Geofence((FenceZone(True, square),))))
+    with MockAutopilot("boat", timing=FAST_MOCK) as mock:
+        args = ["upload", str(path), "--connection", mock.udp_connection, "--backend", "mavsdk"]
+        assert cli_link.main([*args, *FAST_CLI]) == 2
+        assert len(mock.mission()) == 1  # nothing sent
+    assert "does not send fences" in capsys.readouterr().err
