@@ -95,13 +95,16 @@ def plot_plan(plan: Any, *, dpi: int = 150, campaign: Any = None, net: Any = Non
 
 def _plot_net(ax: Any, net: Any) -> None:
     """Fences in black (inclusions solid, exclusions dotted) and rally points as triangles."""
+    many = len(net.sets) > 3  # one fence per sortie: drawn faint, so the sorties still show
+    lw, alpha, ms = (0.4, 0.45, 2.5) if many else (0.7, 1.0, 4.0)
     for fenced in net.sets:
         for zone in fenced.zones_xy:
             ring = zone.shape.exterior
             style = "solid" if zone.inclusion else "dotted"
-            ax.plot(*ring.xy, color="black", lw=0.7, ls=style, zorder=4)
+            ax.plot(*ring.xy, color="black", lw=lw, ls=style, alpha=alpha, zorder=4)
         if len(fenced.rally_xy):
-            ax.plot(*fenced.rally_xy.T, marker="^", color="#6a4c93", ms=4, ls="none", zorder=5)
+            xy = fenced.rally_xy.T
+            ax.plot(*xy, marker="^", color="#6a4c93", ms=ms, ls="none", alpha=alpha, zorder=5)
     if net.sets:
         ax.plot([], [], color="black", lw=0.7, label="fence (dotted: exclusions)")
         ax.plot([], [], marker="^", color="#6a4c93", ls="none", label="rally points")
