@@ -4,7 +4,7 @@ the clearance from every mission's track to its fence (an independent check), wa
     python bench/fence.py [--lakes sample_lake,lake_monticello_sc,...] [--time-limit S]
                           [--swath 60] [--endurance 4] [--sites 1] [--name fence]
 
-Per lake, one boat plan at 60 m swath, 8 m turn radius, 5 m shore margin (fresh process),
+Per lake, one boat plan at --swath (60 m), 8 m turn radius, 5 m shore margin (fresh process),
 its missions (sorties) without a fence, then with the fence at 2.5 m fence margin within
 ArduPilot's 84-point (672-byte) fence storage: sorties whose fence does not fit are re-cut
 (columns "sorties" without and with the fence, and the campaign's km both ways). The check
@@ -39,7 +39,7 @@ def _one(lake: str, time_limit_s: float, swath_m: float, endurance_h: float, sit
     t0 = time.perf_counter()
     result = plan(
         path,
-        swath_width=60,
+        swath_width=swath_m,
         turn_radius=8,
         shore_margin_m=5,
         vehicle="boat",
