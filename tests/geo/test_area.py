@@ -27,17 +27,22 @@ def test_utm_zone_from_position(lon, lat, epsg):
 
 def test_utm_zone_matches_the_epsg_database():
     """The arithmetic zone is the lowest EPSG UTM code pyproj's database finds at the point,
-    band edges, poles and the antimeridian included."""
-    from pyproj.aoi import AreaOfInterest
+    band edges, poles and the antimeridian included. The database is read once and each
+    point matched to the zones' areas of use (edges inclusive): the same codes as a query per
+    point, which took 9 s."""
     from pyproj.database import query_utm_crs_info
 
+    zones = query_utm_crs_info(datum_name="WGS 84")
     for lon in (-180.0, -177.5, -78.0, -77.99, -0.01, 0.0, 3.0, 6.0, 9.3, 179.99, 180.0):
         for lat in (-79.9, -38.8, -0.01, 0.0, 47.6, 60.0, 78.0, 83.9):
-            infos = query_utm_crs_info(
-                datum_name="WGS 84", area_of_interest=AreaOfInterest(lon, lat, lon, lat)
-            )
             want = "327" if lat < 0 else "326"
-            codes = sorted(int(i.code) for i in infos if i.code.startswith(want))
+            codes = sorted(
+                int(z.code)
+                for z in zones
+                if z.code.startswith(want)
+                and z.area_of_use.west <= lon <= z.area_of_use.east
+                and z.area_of_use.south <= lat <= z.area_of_use.north
+            )
             assert utm_epsg_for(lon, lat) == codes[0], (lon, lat)
 
 
