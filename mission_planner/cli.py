@@ -271,10 +271,10 @@ def _run_plan(args: argparse.Namespace) -> int:
     from mission_planner.planner import plan
 
     _check_end_action(args)
-    geofence = mission_options(args).geofence
-    if geofence is not None:  # before minutes of work
-        geofence.check(args.vehicle, args.shore_margin)
     args.launches = _launches(args)
+    options = mission_options(args)
+    if options.geofence is not None:  # before minutes of work
+        options.geofence.check(args.vehicle, args.shore_margin)
     outputs = OutputSet(args.out, overwrite=args.overwrite)
     single = args.vehicles == 1 and args.single_mission
     first = ["mission" + suffix for suffix in MISSION_SUFFIXES] if single else []
@@ -307,7 +307,7 @@ def _run_plan(args: argparse.Namespace) -> int:
         fence=args.fence,
         finish=args.finish,
     )
-    produced = plan_missions(result, mission_options(args))  # checked: refuses before writing
+    produced = plan_missions(result, options)  # checked: refuses before writing
     net = produced.net
     summary = produced.summary
     result = dataclasses.replace(result, summary=summary)
@@ -339,12 +339,12 @@ def _add_net_files(outputs: OutputSet, net: SafetyNet, vehicle: str) -> None:
     as MAVProxy's ``fence load`` and ``rally load`` read them, and fence.param."""
     from mission_planner.geofence import parameter_file_text
     from mission_planner.mission.files import items_waypoints_text
+    from mission_planner.mission.geofence import rally_items
 
     for fenced in net.sets:
         prefix = f"{fenced.stems[0]}." if net.per_mission else ""
         outputs.add(f"{prefix}fence.waypoints", items_waypoints_text(fenced.fence.mission_items()))
-        rally = [p.mission_item(k) for k, p in enumerate(fenced.rally)]
-        outputs.add(f"{prefix}rally.waypoints", items_waypoints_text(rally))
+        outputs.add(f"{prefix}rally.waypoints", items_waypoints_text(rally_items(fenced.rally)))
     if net.sets:
         outputs.add("fence.param", parameter_file_text(vehicle))
 

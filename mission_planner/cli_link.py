@@ -37,7 +37,8 @@ from mission_planner.mission import (
     write_mission_file,
 )
 from mission_planner.mission.files import items_waypoints_text, read_mission_safety
-from mission_planner.mission.geofence import fence_from_items, rally_from_items
+from mission_planner.mission.geofence import fence_from_items, rally_from_items, rally_items
+from mission_planner.mission.mavlink_enums import MavMissionType
 from mission_planner.mission.params import vehicle_parameters
 from mission_planner.missions import MissionOptions
 
@@ -337,7 +338,12 @@ def add_link_commands(subparsers: argparse._SubParsersAction) -> None:
 
 
 #: MAV_MISSION_TYPE of each ``--type``.
-MISSION_TYPES = {"mission": 0, "fence": 1, "rally": 2, "all": 255}
+MISSION_TYPES = {
+    "mission": MavMissionType.MISSION,
+    "fence": MavMissionType.FENCE,
+    "rally": MavMissionType.RALLY,
+    "all": MavMissionType.ALL,
+}
 
 
 def _add_type_option(p: argparse.ArgumentParser, default: str, why: str) -> None:
@@ -381,9 +387,9 @@ def upload_command(args: argparse.Namespace) -> int:
     if args.max_items is not None:
         check_item_limit(len(mission.items), args.max_items, limit_name="--max-items")
     needs = vehicle_parameters(mission)
-    args.net = _safety_net_files(args)
+    net = _safety_net_files(args)
     with _connect(args) as client:
-        if (args.net[0] or args.net[1]) and getattr(client, "upload_items", None) is None:
+        if (net[0] or net[1]) and getattr(client, "upload_items", None) is None:
             raise InvalidOption(  # before the mission goes up, not after
                 f"the {client.backend} backend does not send fences or rally points: use "
                 "--backend pymavlink, or --no-fence --no-rally"
@@ -410,7 +416,7 @@ def upload_command(args: argparse.Namespace) -> int:
         _say(args, _summary(report, args.connection))
         for line in lines:
             _say(args, line)
-        return _upload_safety_net(args, client)
+        return _upload_safety_net(args, client, net)
 
 
 def _safety_net_files(
@@ -421,21 +427,28 @@ def _safety_net_files(
     fence, rally, where = read_mission_safety(args.file)
     return (
         [] if args.no_fence else fence.mission_items(),
-        [] if args.no_rally else [p.mission_item(k) for k, p in enumerate(rally)],
+        [] if args.no_rally else rally_items(rally),
         where,
     )
 
 
-def _upload_safety_net(args: argparse.Namespace, client: MissionClient) -> int:
+def _upload_safety_net(
+    args: argparse.Namespace,
+    client: MissionClient,
+    net: tuple[list[MissionItem], list[MissionItem], dict[str, str]],
+) -> int:
     """Send the fence, then the rally points, each verified; a refusal is an error of its own
     (the mission is already reported, and stays on the vehicle)."""
-    fence, rally, where = args.net
+    fence, rally, where = net
     if not fence and not rally:
         if not (args.no_fence and args.no_rally):
             _say(args, "no fence or rally points to send with this mission")
         return 0
     send = client.upload_items  # type: ignore[attr-defined]  # checked before the mission
-    for name, items, mission_type in (("fence", fence, 1), ("rally", rally, 2)):
+    for name, items, mission_type in (
+        ("fence", fence, MavMissionType.FENCE),
+        ("rally", rally, MavMissionType.RALLY),
+    ):
         if not items:
             continue
         try:
@@ -497,8 +510,10 @@ def download_command(args: argparse.Namespace) -> int:
             return 0
         mission = client.download(timeout_s=args.timeout, progress=_progress(args, sys.stderr))
         if args.type == "all":
-            fence = fence_from_items(_download_kept(client, 1, args.timeout), "the vehicle's fence")
-            rally = rally_from_items(_download_kept(client, 2, args.timeout), "its rally points")
+            fence_items = _download_kept(client, MavMissionType.FENCE, args.timeout)
+            fence = fence_from_items(fence_items, "the vehicle's fence")
+            rally_items = _download_kept(client, MavMissionType.RALLY, args.timeout)
+            rally = rally_from_items(rally_items, "its rally points")
             write_atomic(out, mission_file_text(mission, ".plan", fence, rally))
             _say(
                 args,

@@ -295,7 +295,7 @@ class _Shape:
     def fence(self, tracks: Sequence[np.ndarray], storage: int) -> _Fitted | _Needs:
         """The fewest-point fence holding ``tracks`` within ``storage`` bytes, or what the
         smallest one found needs."""
-        lines = shapely.multilinestrings([LineString(t) for t in tracks if len(t) >= 2])
+        lines = _track_lines(tracks)
         smallest: _Needs | None = None
         for clearance in self.clearances():
             fit = self._fence_at(lines, clearance, storage)
@@ -366,7 +366,7 @@ def _fence_set(
     rally = rally_points(tracks, free, options.rally_points)
     lon, lat = area.to_lonlat(rally.xy[:, 0], rally.xy[:, 1])  # type: ignore[attr-defined]
     points = tuple(RallyPoint(float(la), float(lo), 0.0) for lo, la in zip(lon, lat, strict=True))
-    lines = shapely.multilinestrings([LineString(t) for t in tracks if len(t) >= 2])
+    lines = _track_lines(tracks)
     edges = shapely.union_all([inclusion.exterior, *[e.boundary for e in exclusions]])
     return FenceSet(
         stems,
@@ -381,6 +381,11 @@ def _fence_set(
         rally_reach_fraction=rally.reach_fraction,
         rally_farthest_m=rally.farthest_m,
     )
+
+
+def _track_lines(tracks: Sequence[np.ndarray]) -> BaseGeometry:
+    """The missions' tracks (each (n, 2) metres) as one MultiLineString."""
+    return shapely.multilinestrings([LineString(t) for t in tracks if len(t) >= 2])
 
 
 def _island_figures(island: Polygon, area: object) -> tuple[float, float, float]:

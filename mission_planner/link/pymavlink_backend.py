@@ -56,6 +56,7 @@ from mission_planner.mission.mavlink_enums import (
     NON_INT_FRAME_OF,
     MavAutopilot,
     MavMissionResult,
+    MavMissionType,
     MavType,
     decode_xy,
     encode_xy,
@@ -65,7 +66,6 @@ from mission_planner.mission.types import Mission, MissionItem
 
 __all__ = ["PymavlinkClient", "connect"]
 
-_MISSION_TYPE_MISSION = 0
 _POLL_S = 0.02
 # ArduPilot announces itself after boot, e.g. "ArduRover V4.5.7 (abc123)".
 _BOOT_BANNER = re.compile(r"^Ardu\w+ V\d")
@@ -140,7 +140,7 @@ class PymavlinkClient:
         self._closed = False
         self.vehicle = VehicleInfo(0, 0, MavType.GENERIC, MavAutopilot.INVALID)
         #: the MISSION_TYPE the mission protocol messages carry (0 mission, 1 fence, 2 rally)
-        self._mission_type = _MISSION_TYPE_MISSION
+        self._mission_type = MavMissionType.MISSION
 
     # ------------------------------------------------------------------ connection
 
@@ -479,14 +479,14 @@ class PymavlinkClient:
             return
         texts = self._linger_for_text(up.t0)
         said = f": {'; '.join(texts)}" if texts else ""
-        what = {1: "fence", 2: "rally points"}.get(self._mission_type, "mission")
+        what = self._mission_type.label
         remedy = _no_space_remedy(result, texts)
         room = _stated_capacity(texts)
-        if self._mission_type == 1 and room:
+        if self._mission_type == MavMissionType.FENCE and room:
             remedy = (
                 f". This vehicle stores {room} fence points: re-plan with --fence-points {room}"
             )
-        elif self._mission_type == 2 and room:
+        elif self._mission_type == MavMissionType.RALLY and room:
             remedy = (
                 f". This vehicle stores {room} rally points: re-plan with --rally-points {room}"
             )
@@ -607,7 +607,7 @@ class PymavlinkClient:
     @contextlib.contextmanager
     def _of_type(self, mission_type: int) -> Iterator[None]:
         """The mission protocol for a fence (1) or rally points (2) instead of the mission."""
-        before, self._mission_type = self._mission_type, mission_type
+        before, self._mission_type = self._mission_type, MavMissionType(mission_type)
         try:
             yield
         finally:

@@ -29,6 +29,7 @@ from mission_planner.mission.mavlink_enums import (
     MavAutopilot,
     MavCmd,
     MavFrame,
+    MavMissionType,
     MavType,
 )
 from mission_planner.mission.profiles import PROFILES
@@ -287,7 +288,7 @@ def kept_read_back_report(
     VerificationFailed. ArduPilot keeps lat/lon exactly (1e-7 degrees), a vertex's count
     and a circle's radius (float) in param1, drops a fence item's z and frame (read back 0),
     and keeps a rally point's altitude in whole metres (``sim.mock_safety_storage``)."""
-    what = "fence" if mission_type == 1 else "rally points"
+    what = MavMissionType(mission_type).label
     diffs = []
     if len(planned) != len(vehicle_items):
         diffs.append(f"the vehicle holds {len(vehicle_items)} items, {len(planned)} were sent")
@@ -299,11 +300,11 @@ def kept_read_back_report(
         for name, a, b in (("latitude", want.x, got.x), ("longitude", want.y, got.y)):
             if not _same(a, b, _DEG_TOL):
                 diffs.append(f"item {seq}: {name} sent {a:.7f}, the vehicle has {b:.7f}")
-        if mission_type == 1 and not _same(
+        if mission_type == MavMissionType.FENCE and not _same(
             _f32(want.param1), got.param1, 1e-6 * max(1.0, abs(want.param1))
         ):
             diffs.append(f"item {seq}: param1 sent {want.param1:g}, the vehicle has {got.param1:g}")
-        if mission_type == 2 and math.trunc(want.z) != got.z:
+        if mission_type == MavMissionType.RALLY and math.trunc(want.z) != got.z:
             diffs.append(f"item {seq}: altitude sent {want.z:g} m, the vehicle has {got.z:g} m")
     done = dataclasses.replace(
         report, verify_s=verify_s, verified=not diffs, differences=tuple(diffs)

@@ -33,6 +33,7 @@ __all__ = [
     "fence_from_items",
     "fence_storage_bytes",
     "rally_from_items",
+    "rally_items",
 ]
 
 #: ArduPilot Rover/Plane fence storage on boards with 16 KB or more (StorageManager.cpp).
@@ -137,6 +138,11 @@ def fence_storage_bytes(zones: Sequence[int | None]) -> int:
     for n in zones:
         size += _CIRCLE_BYTES if n is None else _POLYGON_BYTES + _VERTEX_BYTES * n
     return size
+
+
+def rally_items(points: Sequence[RallyPoint]) -> list[MissionItem]:
+    """The MISSION_TYPE_RALLY items of ``points``, numbered from 0."""
+    return [p.mission_item(k) for k, p in enumerate(points)]
 
 
 def _fence_item(seq: int, command: int, param1: float, lat: float, lon: float) -> MissionItem:

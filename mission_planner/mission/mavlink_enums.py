@@ -17,6 +17,7 @@ __all__ = [
     "MavCmd",
     "MavFrame",
     "MavMissionResult",
+    "MavMissionType",
     "MavType",
     "decode_xy",
     "encode_xy",
@@ -95,6 +96,20 @@ class MavAutopilot(IntEnum):
     ARDUPILOTMEGA = 3
     INVALID = 8
     PX4 = 12
+
+
+class MavMissionType(IntEnum):
+    """MAV_MISSION_TYPE: which list the mission protocol carries (ALL only to clear)."""
+
+    MISSION = 0
+    FENCE = 1
+    RALLY = 2
+    ALL = 255
+
+    @property
+    def label(self) -> str:
+        """How an operator reads it: "mission", "fence", "rally points", "all"."""
+        return {1: "fence", 2: "rally points"}.get(int(self), self.name.lower())
 
 
 class MavMissionResult(IntEnum):

@@ -51,6 +51,7 @@ from mission_planner.mission.mavlink_enums import (
     MavCmd,
     MavFrame,
     MavMissionResult,
+    MavMissionType,
     MavType,
 )
 from mission_planner.mission.types import MissionItem
@@ -153,7 +154,7 @@ class _Upload:
     last_receive: float
     last_request: float
     warned_item: bool = False
-    mission_type: int = 0
+    mission_type: int = MavMissionType.MISSION
     #: a fence's or rally's items, written only once the last has arrived
     pending: list[MissionItem] = field(default_factory=list)
 
@@ -501,7 +502,7 @@ class MockAutopilot:
             self._on_flight_command(link, msg)
             return
         mission_type = _type_of(msg)
-        known = mission_type in (0, FENCE_TYPE, RALLY_TYPE)
+        known = mission_type in (_MISSION, FENCE_TYPE, RALLY_TYPE)
         clear_all = kind == "MISSION_CLEAR_ALL" and mission_type == _TYPE_ALL
         if kind.startswith("MISSION_") and not (known or clear_all):
             self._ack(link, msg, _R.MAV_MISSION_UNSUPPORTED)
@@ -529,7 +530,7 @@ class MockAutopilot:
             if self._upload is not None:
                 self._ack(link, msg, _R.MAV_MISSION_ERROR)
                 return
-            if mission_type in (0, _TYPE_ALL):
+            if mission_type in (_MISSION, _TYPE_ALL):
                 self._storage = [self._home_item()]
                 self._mission_changed()
             for kept, items in self._kept.items():
@@ -539,7 +540,7 @@ class MockAutopilot:
             self._ack(link, msg, _R.MAV_MISSION_ACCEPTED)
 
     def _store(self, mission_type: int) -> list[MissionItem]:
-        return self._storage if mission_type == 0 else self._kept[mission_type]
+        return self._storage if mission_type == _MISSION else self._kept[mission_type]
 
     def _safety_changed(self) -> None:
         if self._flight is not None:
@@ -588,7 +589,7 @@ class MockAutopilot:
             return
         count = int(msg.count)
         mission_type = _type_of(msg)
-        room = self.max_items if mission_type == 0 else capacity(mission_type)
+        room = self.max_items if mission_type == _MISSION else capacity(mission_type)
         room = 0 if self.booting else room
         if count > room:
             # MissionItemProtocol::handle_mission_count
@@ -596,11 +597,11 @@ class MockAutopilot:
             self._broadcast_text(4, f"Only {room} items are supported")
             self._upload = None
             return
-        if mission_type == 0:
+        if mission_type == _MISSION:
             del self._storage[max(1, count) :]
         if count == 0:
             self._upload = None
-            if mission_type == 0:
+            if mission_type == _MISSION:
                 self._mission_changed()
             else:
                 self._kept[mission_type].clear()
@@ -666,7 +667,7 @@ class MockAutopilot:
         if (msg.get_srcSystem(), msg.get_srcComponent()) != (up.sysid, up.compid):
             self._ack(link, msg, _R.MAV_MISSION_DENIED)
             return
-        if up.mission_type != 0:
+        if up.mission_type != _MISSION:
             self._on_kept_item(link, msg, is_int, up)
             return
         result, stored = store_item(msg, is_int, self.vehicle)
@@ -746,7 +747,7 @@ class MockAutopilot:
         seq = int(msg.seq)
         mission_type = _type_of(msg)
         store = self._store(mission_type)
-        if (seq != 0 or mission_type != 0) and seq >= len(store):
+        if (seq != 0 or mission_type != _MISSION) and seq >= len(store):
             self._reply(
                 link,
                 mavlink2.MAVLink_mission_count_message(
@@ -755,7 +756,7 @@ class MockAutopilot:
             )
             self._ack(link, msg, _R.MAV_MISSION_ERROR)
             return
-        item = self._home_item() if seq == 0 and mission_type == 0 else store[seq]
+        item = self._home_item() if seq == 0 and mission_type == _MISSION else store[seq]
         sysid, compid = msg.get_srcSystem(), msg.get_srcComponent()
         p = (item.param1, item.param2, item.param3, item.param4)
         if is_int:
@@ -787,8 +788,9 @@ class MockAutopilot:
         )
 
 
+_MISSION = MavMissionType.MISSION
 #: MAV_MISSION_TYPE_ALL: MISSION_CLEAR_ALL of every type.
-_TYPE_ALL = 255
+_TYPE_ALL = MavMissionType.ALL
 
 
 def _type_of(msg: Any) -> int:

@@ -27,7 +27,12 @@ from mission_planner.mission.geofence import (
     RALLY_MAX_POINTS,
     fence_from_items,
 )
-from mission_planner.mission.mavlink_enums import MavCmd, MavFrame, MavMissionResult
+from mission_planner.mission.mavlink_enums import (
+    MavCmd,
+    MavFrame,
+    MavMissionResult,
+    MavMissionType,
+)
 from mission_planner.mission.types import MissionItem
 
 __all__ = [
@@ -39,8 +44,8 @@ __all__ = [
     "store_rally_item",
 ]
 
-FENCE_TYPE = 1
-RALLY_TYPE = 2
+FENCE_TYPE = MavMissionType.FENCE
+RALLY_TYPE = MavMissionType.RALLY
 _R = MavMissionResult
 _FENCE_COMMANDS = {
     MavCmd.NAV_FENCE_RETURN_POINT,
