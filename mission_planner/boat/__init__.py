@@ -28,7 +28,7 @@ from mission_planner.boat.water import UnreachableWater, Water, make_water
 from mission_planner.coverage.decomposition import MonotoneCell, decompose
 from mission_planner.coverage.passes import make_passes
 from mission_planner.coverage.types import Pass, Path
-from mission_planner.coverage.verify import pass_lines
+from mission_planner.coverage.verify import buffer_lines, pass_lines
 from mission_planner.defaults import DEFAULT_SHORE_MARGIN_M
 
 __all__ = [
@@ -107,4 +107,4 @@ def _inside_safe_water(passes: list[Pass], water: Water, first_index: int) -> li
 
 def _strips(passes: list[Pass], swath_width_m: float) -> Polygon | MultiPolygon:
     """What the passes cover (their centre lines buffered by half a swath)."""
-    return shapely.union_all(pass_lines(passes)).buffer(swath_width_m / 2, _QUAD_SEGS)
+    return buffer_lines(pass_lines(passes), swath_width_m / 2, _QUAD_SEGS)

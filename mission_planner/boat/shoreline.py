@@ -18,6 +18,7 @@ from shapely.geometry import MultiPolygon, Polygon
 from mission_planner.boat.fillet import fillet_polyline
 from mission_planner.boat.water import clearance_radius
 from mission_planner.coverage.types import COVERAGE, Arc, Pass, Segment, Straight
+from mission_planner.coverage.verify import buffer_lines
 
 __all__ = [
     "CHUNK_SWATHS",
@@ -163,7 +164,7 @@ def pocket_passes(
                 passes.append(_curved_pass(first_index + len(passes), route, swath_width_m))
                 new_lines.append(piece)
         if new_lines:
-            strips = shapely.union_all(new_lines).buffer(swath_width_m / 2, _QUAD_SEGS)
+            strips = buffer_lines(new_lines, swath_width_m / 2, _QUAD_SEGS)
             covered = covered.union(strips)
             gaps = _gaps(reachable, covered, swath_width_m)
     return passes

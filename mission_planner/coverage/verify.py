@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+import numpy as np
 import shapely
 from shapely.geometry import LineString, MultiLineString, MultiPolygon, Polygon
 from shapely.geometry.base import BaseGeometry
@@ -18,6 +19,7 @@ from mission_planner.coverage.types import (
 
 __all__ = [
     "COVER_QUAD_SEGS",
+    "buffer_lines",
     "coverage_fraction",
     "covered_region",
     "lines_coverage",
@@ -63,9 +65,25 @@ def pass_lines(passes: Sequence[Pass]) -> list[LineString]:
     return out
 
 
+def buffer_lines(
+    lines: BaseGeometry | Sequence[BaseGeometry], distance_m: float, quad_segs: int
+) -> BaseGeometry:
+    """Points within ``distance_m`` of any of the lines: each line buffered alone, then one
+    cascaded union.
+
+    The same region as buffering the whole multi-line at once, about ten times sooner: GEOS
+    buffers a multi-geometry by noding every offset curve against every other (the boat's
+    5,804 passes on Lake Murray, 216,000 vertices: 21.4 s at once, 2.4 s this way).
+    """
+    parts = shapely.get_parts(lines) if isinstance(lines, BaseGeometry) else np.asarray(lines)
+    if len(parts) == 0:
+        return Polygon()
+    return shapely.union_all(shapely.buffer(parts, distance_m, quad_segs=quad_segs))
+
+
 def lines_covered(lines: BaseGeometry, swath_width_m: float) -> BaseGeometry:
     """Points within half a swath of ``lines`` (a polygonal under-estimate of the disc)."""
-    return shapely.buffer(lines, swath_width_m / 2.0, quad_segs=COVER_QUAD_SEGS)
+    return buffer_lines(lines, swath_width_m / 2.0, COVER_QUAD_SEGS)
 
 
 def covered_region(path: Path, swath_width_m: float) -> BaseGeometry:

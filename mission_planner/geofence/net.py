@@ -29,6 +29,7 @@ import shapely
 from shapely.geometry import LineString, Polygon
 from shapely.geometry.base import BaseGeometry
 
+from mission_planner.coverage.verify import buffer_lines
 from mission_planner.errors import InfeasiblePlan, InvalidOption
 from mission_planner.geofence.params import fence_parameters
 from mission_planner.geofence.rally import rally_points
@@ -414,8 +415,12 @@ def _lonlat_zone(zone: MetreZone, area: object) -> FenceZone:
 
 def _buffer(geom: BaseGeometry, distance_m: float) -> BaseGeometry:
     """``geom`` grown (or, negative, shrunk) by at least ``distance_m`` everywhere: a buffer's
-    arcs are chords inside the true circle, so the distance is stretched to make up for them."""
-    return geom.buffer(distance_m / math.cos(math.pi / (4 * _QUAD_SEGS)), _QUAD_SEGS)
+    arcs are chords inside the true circle, so the distance is stretched to make up for them.
+    Lines are buffered one by one (:func:`buffer_lines`, far sooner for a campaign's tracks)."""
+    stretched = distance_m / math.cos(math.pi / (4 * _QUAD_SEGS))
+    if geom.geom_type in ("LineString", "MultiLineString"):
+        return buffer_lines(geom, stretched, _QUAD_SEGS)
+    return geom.buffer(stretched, _QUAD_SEGS)
 
 
 def _filled(geom: BaseGeometry) -> Polygon | None:
