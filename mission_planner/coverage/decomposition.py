@@ -18,6 +18,7 @@ import numpy as np
 import shapely
 from shapely.geometry import MultiPolygon, Polygon
 
+from mission_planner.coverage.decomposition_kernels import chain_trapezoids, slab_trapezoids
 from mission_planner.coverage.types import Cell
 
 __all__ = ["MonotoneCell", "decompose", "rotate_xy"]
@@ -62,8 +63,8 @@ def decompose(polygon: MultiPolygon | Polygon, sweep_angle_rad: float) -> list[M
     rotated = shapely.transform(polygon, lambda xy: rotate_xy(xy, math.pi / 2 - sweep_angle_rad))
     edges = _edges(rotated)
     xs = np.unique(np.concatenate([edges[:, 0], edges[:, 2]]))
-    slabs = _slab_trapezoids(edges, xs)
-    return _chain_cells(xs, slabs)
+    traps, trap_ptr = _slab_trapezoids(edges, xs)
+    return _chain_cells(xs, traps, trap_ptr)
 
 
 def _edges(geometry: MultiPolygon | Polygon) -> np.ndarray:
@@ -79,41 +80,27 @@ def _edges(geometry: MultiPolygon | Polygon) -> np.ndarray:
     return e[e[:, 0] < e[:, 2]]
 
 
-def _y_at(edges: np.ndarray, x: float | np.ndarray) -> np.ndarray:
-    t = (x - edges[:, 0]) / (edges[:, 2] - edges[:, 0])
-    return edges[:, 1] + t * (edges[:, 3] - edges[:, 1])
+def _slab_trapezoids(edges: np.ndarray, xs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Trapezoids of every slab (xs[i], xs[i+1]), bottom up, as rows (y_bl, y_tl, y_br, y_tr),
+    and the offsets of each slab's rows.
 
-
-def _slab_trapezoids(edges: np.ndarray, xs: np.ndarray) -> list[np.ndarray]:
-    """For each slab (xs[i], xs[i+1]): rows (y_bl, y_tl, y_br, y_tr) of its trapezoids, bottom up.
-
-    Edges spanning the slab are found with a sorted sweep; sorted by height at the slab's middle
-    they alternate bottom/top boundary, because the interior lies between pairs (even-odd).
+    Edges spanning each slab are found with a sorted sweep (vectorised); sorting and pairing
+    them per slab is the compiled :func:`slab_trapezoids`.
     """
     order = np.argsort(edges[:, 0], kind="stable")
-    e = edges[order]
+    e = np.ascontiguousarray(edges[order])
     starts = np.searchsorted(xs, e[:, 0])
     ends = np.searchsorted(xs, e[:, 2])
-    n_slabs = len(xs) - 1
     spans = ends - starts
     edge_ids = np.repeat(np.arange(len(e)), spans)
     first = np.repeat(np.cumsum(spans) - spans, spans)
     slab_ids = starts[edge_ids] + np.arange(len(edge_ids)) - first
     by_slab = np.argsort(slab_ids, kind="stable")
-    bounds = np.searchsorted(slab_ids[by_slab], np.arange(n_slabs + 1))
-    slab_edges = [edge_ids[by_slab[bounds[k] : bounds[k + 1]]] for k in range(n_slabs)]
-    out: list[np.ndarray] = []
-    for k in range(n_slabs):
-        active = e[slab_edges[k]]
-        xl, xr = xs[k], xs[k + 1]
-        mid = _y_at(active, 0.5 * (xl + xr))
-        active = active[np.argsort(mid, kind="stable")]
-        yl, yr = _y_at(active, xl), _y_at(active, xr)
-        out.append(np.column_stack([yl[0::2], yl[1::2], yr[0::2], yr[1::2]]))
-    return out
+    slab_ptr = np.searchsorted(slab_ids[by_slab], np.arange(len(xs)))
+    return slab_trapezoids(e, xs, slab_ptr.astype(np.int64), edge_ids[by_slab].astype(np.int64))
 
 
-def _chain_cells(xs: np.ndarray, slabs: list[np.ndarray]) -> list[MonotoneCell]:
+def _chain_cells(xs: np.ndarray, traps: np.ndarray, trap_ptr: np.ndarray) -> list[MonotoneCell]:
     """Chain trapezoids across slab borders into cells, one trapezoid per slab per cell.
 
     Where the sweep splits or merges, plain boustrophedon starts new cells on every branch. A
@@ -121,50 +108,30 @@ def _chain_cells(xs: np.ndarray, slabs: list[np.ndarray]) -> list[MonotoneCell]:
     one sharing the longest border) continues the cell and only the others start new ones:
     about half the cells, hence fewer short passes, with the same guarantees.
     """
-    cells: list[list[tuple[int, np.ndarray]]] = []
-    previous_cell: np.ndarray = np.zeros(0, dtype=np.int64)
-    previous: np.ndarray = np.zeros((0, 4))
-    for k, traps in enumerate(slabs):
-        current_cell = np.full(len(traps), -1, dtype=np.int64)
-        i_links, j_links, shared = _overlaps(previous[:, 2:4], traps[:, 0:2])
-        continued = np.zeros(len(previous), dtype=bool)
-        for n in np.argsort(-shared, kind="stable"):
-            i, j = i_links[n], j_links[n]
-            if not continued[i] and current_cell[j] < 0:
-                continued[i] = True
-                current_cell[j] = previous_cell[i]
-        for j in range(len(traps)):
-            if current_cell[j] < 0:
-                current_cell[j] = len(cells)
-                cells.append([])
-            cells[current_cell[j]].append((k, traps[j]))
-        previous_cell, previous = current_cell, traps
-    out = []
-    for index, pieces in enumerate(cells):
-        ks = np.array([k for k, _ in pieces])
-        t = np.array([row for _, row in pieces])
-        # breakpoints: both ends of every trapezoid (a jump at a branch shows as a repeated x)
-        x = np.column_stack([xs[ks], xs[ks + 1]]).ravel()
-        bottom = t[:, [0, 2]].ravel()
-        top = t[:, [1, 3]].ravel()
-        keep = np.ones(len(x), dtype=bool)
-        same = (
-            (x[1:-1:2] == x[2::2]) & (bottom[1:-1:2] == bottom[2::2]) & (top[1:-1:2] == top[2::2])
-        )
-        keep[2::2] = ~same
-        out.append(MonotoneCell(index, x[keep], bottom[keep], top[keep]))
-    return out
-
-
-def _overlaps(left: np.ndarray, right: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Pairs (i, j) where interval left[i] and right[j] share a positive length, and the length."""
-    if len(left) == 0 or len(right) == 0:
-        empty = np.zeros(0, dtype=np.int64)
-        return empty, empty, np.zeros(0)
-    lo = np.maximum(left[:, None, 0], right[None, :, 0])
-    hi = np.minimum(left[:, None, 1], right[None, :, 1])
-    i, j = np.nonzero(hi - lo > 1e-9 * (1.0 + np.abs(hi)))
-    return i.astype(np.int64), j.astype(np.int64), (hi - lo)[i, j]
+    if len(traps) == 0:
+        return []
+    cell = chain_trapezoids(traps, trap_ptr)
+    slab = np.repeat(np.arange(len(trap_ptr) - 1), np.diff(trap_ptr))
+    order = np.argsort(cell, kind="stable")  # each cell's trapezoids, left to right
+    ks, t, owner = slab[order], traps[order], cell[order]
+    # breakpoints: both ends of every trapezoid (a jump at a branch shows as a repeated x)
+    x = np.column_stack([xs[ks], xs[ks + 1]]).ravel()
+    bottom = t[:, [0, 2]].ravel()
+    top = t[:, [1, 3]].ravel()
+    keep = np.ones(len(x), dtype=bool)
+    same = (
+        (owner[1:] == owner[:-1])
+        & (x[1:-1:2] == x[2::2])
+        & (bottom[1:-1:2] == bottom[2::2])
+        & (top[1:-1:2] == top[2::2])
+    )
+    keep[2::2] = ~same
+    bounds = np.searchsorted(np.repeat(owner, 2)[keep], np.arange(1, owner[-1] + 1))
+    xs_, bottoms, tops = (np.split(a[keep], bounds) for a in (x, bottom, top))
+    return [
+        MonotoneCell(index, cx, cb, ct)
+        for index, (cx, cb, ct) in enumerate(zip(xs_, bottoms, tops, strict=True))
+    ]
 
 
 def cells_as_polygons(cells: list[MonotoneCell], sweep_angle_rad: float) -> list[Cell]:
