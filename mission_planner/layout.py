@@ -127,9 +127,9 @@ def angle_cost_estimate(
     outline: MultiPolygon, swath_width_m: float, turn_radius_m: float, angle_deg: float
 ) -> float:
     """Coverage length + passes x the turn between neighbouring passes, at one pass direction."""
-    spans = [covering_spans(c, swath_width_m) for c in decompose(outline, math.radians(angle_deg))]
+    spans = covering_spans(decompose(outline, math.radians(angle_deg)), swath_width_m)
     turn = _neighbour_turn_m(swath_width_m, turn_radius_m)
-    return sum(float(np.sum(hi - lo)) + len(lo) * turn for _, lo, hi, _ in spans)
+    return float(np.sum(spans.hi - spans.lo)) + len(spans.lo) * turn
 
 
 def choose_outline(

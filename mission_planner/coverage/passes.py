@@ -3,21 +3,47 @@
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
 from mission_planner.coverage.decomposition import MonotoneCell, rotate_xy
+from mission_planner.coverage.passes_kernels import strip_spans
 from mission_planner.coverage.types import Pass
 
-__all__ = ["make_passes", "pass_count"]
-
-_MIN_PASS_M = 0.01  # a strip short enough to be covered from one point still gets a direction
+__all__ = ["Spans", "covering_spans", "make_passes"]
 
 
-def pass_count(cell: MonotoneCell, swath_width_m: float) -> int:
-    """Fewest strips of width <= swath that slice the cell (the strips are then evenly spaced)."""
-    width = float(cell.x[-1] - cell.x[0])
-    return max(1, math.ceil(width / swath_width_m - 1e-9))
+class Spans(NamedTuple):
+    """Every strip of some cells in the rotated frame: bisector x, lowest and highest covering
+    y; each cell's strip width, and the offsets (cells + 1) of each cell's strips."""
+
+    xc: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    strip_width: np.ndarray
+    ptr: np.ndarray
+
+
+def covering_spans(cells: list[MonotoneCell], swath_width_m: float) -> Spans:
+    """The cells' strips: the fewest of width <= swath that slice each cell, evenly spaced.
+
+    The covering segment of a strip lies on its bisector and is exactly as long as needed for
+    every point of the strip to be within half a swath of it (thesis 4.1): its ends are the
+    lowest and highest heights the boundary allows. Between breakpoints the boundary is linear
+    and the half-swath disc bound concave, so the extremes sit at breakpoints or strip edges.
+    All cells at once, compiled (:func:`strip_spans`): a lake has ~10^4 strips in every
+    sweep-angle estimate.
+    """
+    if not cells:
+        empty = np.zeros(0)
+        return Spans(empty, empty, empty, empty, np.zeros(1, dtype=np.int64))
+    ptr = np.zeros(len(cells) + 1, dtype=np.int64)
+    ptr[1:] = np.cumsum([len(c.x) for c in cells])
+    x = np.concatenate([c.x for c in cells])
+    bottom = np.concatenate([c.bottom for c in cells])
+    top = np.concatenate([c.top for c in cells])
+    return Spans(*strip_spans(x, bottom, top, ptr, float(swath_width_m)))
 
 
 def make_passes(
@@ -25,44 +51,13 @@ def make_passes(
 ) -> list[Pass]:
     """Passes of every cell, left to right, in the metric frame (see :func:`covering_spans`)."""
     back = sweep_angle_rad - math.pi / 2
+    spans = covering_spans(cells, swath_width_m)
+    ys = np.column_stack([spans.lo, spans.hi]).ravel()  # a, b of each strip in turn
+    ends = rotate_xy(np.column_stack([np.repeat(spans.xc, 2), ys]), back).tolist()
     passes: list[Pass] = []
-    for cell in cells:
-        xc, lo, hi, strip_width = covering_spans(cell, swath_width_m)
-        ys = np.column_stack([lo, hi]).ravel()  # a, b of each strip in turn
-        ends = rotate_xy(np.column_stack([np.repeat(xc, 2), ys]), back)
-        for a, b in zip(ends[0::2].tolist(), ends[1::2].tolist(), strict=True):
-            passes.append(Pass(len(passes), cell.index, tuple(a), tuple(b), strip_width))
+    for c, cell in enumerate(cells):
+        width = float(spans.strip_width[c])
+        for s in range(int(spans.ptr[c]), int(spans.ptr[c + 1])):
+            a, b = ends[2 * s], ends[2 * s + 1]
+            passes.append(Pass(len(passes), cell.index, tuple(a), tuple(b), width))
     return passes
-
-
-def covering_spans(
-    cell: MonotoneCell, swath_width_m: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
-    """The cell's strips in the rotated frame: bisector x, lowest and highest covering y, width.
-
-    The covering segment of a strip lies on its bisector and is exactly as long as needed for
-    every point of the strip to be within half a swath of it (thesis 4.1): its ends are the
-    lowest and highest heights the boundary allows. Between breakpoints the boundary is linear
-    and the half-swath disc bound concave, so the extremes sit at breakpoints or strip edges.
-    All strips at once: a lake has ~10^4 of them in every sweep-angle estimate.
-    """
-    half = swath_width_m / 2.0
-    k = pass_count(cell, swath_width_m)
-    edges = np.linspace(cell.x[0], cell.x[-1], k + 1)
-    strip_width = float((cell.x[-1] - cell.x[0]) / k)
-    xc = 0.5 * (edges[:-1] + edges[1:])
-    # strip edges: both half a strip from the bisector
-    at_edge = np.sqrt(np.maximum(half * half - (edges[1:] - xc) ** 2, 0.0))
-    bottom, top = np.interp(edges, cell.x, cell.bottom), np.interp(edges, cell.x, cell.top)
-    lo = np.minimum(bottom[:-1], bottom[1:]) + at_edge
-    hi = np.maximum(top[:-1], top[1:]) - at_edge
-    # breakpoints, each in its strip (one on an inner edge is also that edge's value above)
-    strip = np.clip(np.searchsorted(edges, cell.x, side="right") - 1, 0, k - 1)
-    reach = np.sqrt(np.maximum(half * half - (cell.x - xc[strip]) ** 2, 0.0))
-    np.minimum.at(lo, strip, cell.bottom + reach)
-    np.maximum.at(hi, strip, cell.top - reach)
-    short = hi - lo < _MIN_PASS_M
-    mid = 0.5 * (lo + hi)
-    lo = np.where(short, mid - _MIN_PASS_M / 2, lo)
-    hi = np.where(short, mid + _MIN_PASS_M / 2, hi)
-    return xc, lo, hi, strip_width
