@@ -1,12 +1,13 @@
-"""The navmesh's hot kernel: a triangle route pulled taut by the funnel algorithm, compiled.
+"""The navmesh's hot kernels, compiled: the triangle route (A*) and the funnel that pulls it taut.
 
-``taut_route(pred, src, dst, p, q, corners, neighbours)`` walks Dijkstra's predecessors from
+``triangle_route`` finds the chain of triangles between two points (A* over the adjacency).
+``taut_route(pred, src, dst, p, q, corners, neighbours)`` walks the route's predecessors from
 ``dst`` back to ``src``, takes the edge each pair of consecutive triangles shares as a portal
 (left, right as seen travelling along the route) and runs the "simple stupid funnel" (Lee &
 Preparata) through them: the shortest path inside that chain of triangles, bending only at
 its corners. In Python, with a NumPy pair per point, it was 5 ms a transit and a third of a
 boat plan's pricing (profile in issue 19's note); compiled it is a few microseconds. The
-kernel is cached on disk (``cache=True``): the first run on a machine compiles it.
+kernels are cached on disk (``cache=True``): the first run on a machine compiles it.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["taut_route"]
+__all__ = ["taut_route", "triangle_route"]
 
 _EPS = 1e-9
 
@@ -135,3 +136,78 @@ def _funnel(left, right):  # pragma: no cover - compiled
         out[k, 0], out[k, 1] = ex, ey
         k += 1
     return out[:k].copy()
+
+
+@njit(cache=True, nogil=True)
+def triangle_route(  # pragma: no cover - compiled
+    src, dst, centroids, neighbours, cost, pred, stamp, generation
+):
+    """A* over the triangles' adjacency from ``src`` to ``dst``; True if a route joins them.
+
+    Steps cost the distance between centroids, and the straight distance to ``dst``'s centroid
+    is the heuristic (admissible and consistent), so the route is the one Dijkstra finds, with
+    only the triangles towards ``dst`` expanded instead of the lake's (a full Dijkstra over
+    Lake Murray's routing water was 4 ms a transit). ``cost``, ``pred`` and ``stamp`` are the
+    caller's scratch arrays (T,): a node counts as seen in this query only where ``stamp``
+    equals ``generation``, so nothing is cleared between queries. ``pred`` then holds the
+    route for :func:`taut_route`.
+    """
+    tx, ty = centroids[dst, 0], centroids[dst, 1]
+    heap_f = np.empty(64)
+    heap_n = np.empty(64, np.int64)
+    size = 0
+    stamp[src] = generation
+    cost[src] = 0.0
+    pred[src] = -1
+    heap_f[0] = np.hypot(centroids[src, 0] - tx, centroids[src, 1] - ty)
+    heap_n[0] = src
+    size = 1
+    while size:
+        f, node = heap_f[0], heap_n[0]
+        size -= 1
+        if size:  # move the last entry to the root and sift it down
+            lf, ln = heap_f[size], heap_n[size]
+            i = 0
+            while True:
+                c = 2 * i + 1
+                if c >= size:
+                    break
+                if c + 1 < size and heap_f[c + 1] < heap_f[c]:
+                    c += 1
+                if heap_f[c] >= lf:
+                    break
+                heap_f[i], heap_n[i] = heap_f[c], heap_n[c]
+                i = c
+            heap_f[i], heap_n[i] = lf, ln
+        if node == dst:
+            return True
+        g = cost[node]
+        h = np.hypot(centroids[node, 0] - tx, centroids[node, 1] - ty)
+        if f > g + h + 1e-9:  # a stale entry: the node was reached more cheaply since
+            continue
+        for k in range(3):
+            nb = neighbours[node, k]
+            if nb < 0:
+                continue
+            dx = centroids[nb, 0] - centroids[node, 0]
+            step = np.hypot(dx, centroids[nb, 1] - centroids[node, 1])
+            new = g + step + 1e-9
+            if stamp[nb] == generation and cost[nb] <= new:
+                continue
+            stamp[nb] = generation
+            cost[nb] = new
+            pred[nb] = node
+            if size == len(heap_f):  # grow the heap
+                heap_f = np.concatenate((heap_f, np.empty(size)))
+                heap_n = np.concatenate((heap_n, np.empty(size, np.int64)))
+            fn = new + np.hypot(centroids[nb, 0] - tx, centroids[nb, 1] - ty)
+            i = size
+            size += 1
+            while i:  # sift up
+                parent = (i - 1) // 2
+                if heap_f[parent] <= fn:
+                    break
+                heap_f[i], heap_n[i] = heap_f[parent], heap_n[parent]
+                i = parent
+            heap_f[i], heap_n[i] = fn, nb
+    return False

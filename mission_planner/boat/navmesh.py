@@ -1,7 +1,7 @@
 """Shortest water paths between two points: a triangulated polygon, a triangle route, a funnel.
 
 The water a boat may route through is triangulated once (GEOS constrained Delaunay). A query
-finds the triangle route by Dijkstra over the triangles' adjacency (scipy, in C), then pulls
+finds the triangle route by A* over the triangles' adjacency (compiled), then pulls
 the route taut with the funnel algorithm (Lee & Preparata; the "simple stupid funnel"), which
 gives the shortest path inside that chain of triangles: straight legs bending only at polygon
 vertices. Written here because the visibility-graph library on PyPI (extremitypathfinder) pins
@@ -17,7 +17,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 from shapely.geometry import MultiPolygon, Polygon
 
-from mission_planner.boat.funnel import taut_route
+from mission_planner.boat.funnel import taut_route, triangle_route
 
 __all__ = ["NavMesh"]
 
@@ -33,13 +33,18 @@ class NavMesh:
         self._xy = np.ascontiguousarray(corners[:, :3, :])  # (T, 3, 2)
         self._neighbours = _neighbours(self._xy)
         centroids = self._xy.mean(axis=1)
+        self._centroids = np.ascontiguousarray(centroids)
+        n = len(triangles)
+        # A*'s scratch: a node is seen in a query only where its stamp is that query's number
+        self._cost = np.zeros(n)
+        self._pred = np.full(n, -1, dtype=np.int64)
+        self._stamp = np.zeros(n, dtype=np.int64)
+        self._queries = 0
         a = np.repeat(np.arange(len(self._xy)), 3)
         b = self._neighbours.ravel()
         a, b = a[b >= 0], b[b >= 0]
         weights = np.hypot(*(centroids[a] - centroids[b]).T) + 1e-9
-        n = len(triangles)
         self._graph = coo_matrix((weights, (a, b)), shape=(n, n)).tocsr()
-        self._mean_step = float(weights.mean()) if len(weights) else 0.0
 
     def locate(self, xy: tuple[float, float]) -> int | None:
         """Index of a triangle holding the point, None if it is outside the water."""
@@ -53,10 +58,20 @@ class NavMesh:
             return None
         if src == dst:
             return np.array([p, q], dtype=float)
-        pred = self._predecessors(src, dst, p, q)
-        if pred is None:
+        self._queries += 1
+        found = triangle_route(
+            src,
+            dst,
+            self._centroids,
+            self._neighbours,
+            self._cost,
+            self._pred,
+            self._stamp,
+            self._queries,
+        )
+        if not found:
             return None
-        return taut_route(pred, src, dst, p, q, self._xy, self._neighbours)
+        return taut_route(self._pred, src, dst, p, q, self._xy, self._neighbours)
 
     def routes_from(self, p: tuple[float, float], targets: np.ndarray) -> list[np.ndarray | None]:
         """Shortest water polylines from ``p`` to every target (n, 2), one Dijkstra for all:
@@ -81,17 +96,6 @@ class NavMesh:
                     taut_route(pred, src, int(dst), p, (q[0], q[1]), self._xy, self._neighbours)
                 )
         return routes
-
-    def _predecessors(
-        self, src: int, dst: int, p: tuple[float, float], q: tuple[float, float]
-    ) -> np.ndarray | None:
-        """Dijkstra from ``src``, stopped early: most transits are short next to the lake."""
-        straight = float(np.hypot(q[0] - p[0], q[1] - p[1]))
-        for limit in (4.0 * straight + 4.0 * self._mean_step, np.inf):
-            _, pred = dijkstra(self._graph, indices=src, return_predecessors=True, limit=limit)
-            if pred[dst] >= 0:
-                return pred
-        return None
 
 
 def _neighbours(xy: np.ndarray) -> np.ndarray:
