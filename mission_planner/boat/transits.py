@@ -8,8 +8,9 @@
    rounded to the turn radius, joined to the two poses by Dubins connectors; the connectors'
    landing points along the first and last legs are tried at a few distances, the first
    safe one taken.
-Every answer is checked by sampling against safe water; a transit with no safe answer gets an
-infinite length (the tour must then avoid it). Answers are cached: the tour solver asks again.
+Every answer is checked exactly against safe water's edges (:mod:`.shore_index`); a transit
+with no safe answer gets an infinite length (the tour must then avoid it). Answers are cached:
+the tour solver asks again.
 """
 
 from __future__ import annotations
@@ -21,17 +22,16 @@ from shapely.geometry import Point
 
 from mission_planner.boat.fillet import fillet_polyline
 from mission_planner.boat.navmesh import NavMesh
+from mission_planner.boat.shore_index import ShoreIndex
 from mission_planner.boat.water import Water, inside_point
 from mission_planner.coverage.dubins import dubins_path, dubins_paths
-from mission_planner.coverage.types import TRANSIT, Path, Pose, Segment
+from mission_planner.coverage.types import TRANSIT, Pose, Segment
 from mission_planner.errors import UnsafePlan
 
 __all__ = ["CHECK_SPACING_M", "WaterTransits"]
 
-#: Transits are checked against safe water every this many metres.
+#: Curved passes and fences are checked against safe water every this many metres.
 CHECK_SPACING_M = 1.0
-# Spacing of the first, quick rejection pass of a safety check (metres).
-_COARSE_SPACING_M = 10.0
 # Where the connectors land on the first and last legs of a routed path, in turn radii from
 # the leg's end, in the order tried (the first safe one is taken: they differ by a few radii).
 _LANDINGS = ((2, 2), (1, 1), (4, 4), (2, 1), (1, 2), (0.5, 0.5), (4, 2), (2, 4), (8, 8))
@@ -44,6 +44,7 @@ class WaterTransits:
         self.water = water
         self.turn_radius_m = turn_radius_m
         self.mesh = NavMesh(water.routing)
+        self._shore = ShoreIndex(water.safe)
         self._cache: dict[tuple[float, ...], tuple[float, tuple[Segment, ...]]] = {}
         self.routed = 0  # transits that had to go around land
         self.failed = 0  # transits with no safe path found
@@ -95,18 +96,18 @@ class WaterTransits:
         return way[keep]
 
     def is_safe(self, segments: tuple[Segment, ...]) -> bool:
-        """Every sampled point of the segments lies in safe water.
+        """The segments start in safe water and none of them meets its edge.
 
-        A coarse pass first: most unsafe candidates cross land by far more than its spacing.
+        Exact (no sampling), and 20x sooner than sampling every metre through shapely: on
+        84,000 Dubins words on Lake Murray 0.25 ms -> 11 µs each, and 8 words that the 1 m
+        samples passed touch the shore between two samples.
         """
         if not segments:
             return True
-        path = Path(segments)
-        for spacing in (_COARSE_SPACING_M, CHECK_SPACING_M):
-            points = np.concatenate(path.sample(spacing))
-            if not self.water.inside(points[:, :2]).all():
-                return False
-        return True
+        first = segments[0].start
+        if not self.water.inside(np.array([[first.x_m, first.y_m]]))[0]:
+            return False
+        return not self._shore.crosses(segments)
 
     def _answer(self, a: Pose, b: Pose) -> tuple[float, tuple[Segment, ...]]:
         key = (a.x_m, a.y_m, a.heading_rad, b.x_m, b.y_m, b.heading_rad)
