@@ -583,11 +583,12 @@ def _rounds_row(solve: SolveFigures) -> list[tuple[str, str]]:
     """How the lazy pricing of a boat's (or fenced plane's) transits ended, if it ran."""
     if solve.solve_rounds is None:
         return []
-    ended = (
-        "converged: the tour uses only priced transits"
-        if solve.transits_converged
-        else "not converged: the last solve's tour was priced after it, its path is safe"
-    )
+    if not solve.transits_converged:
+        ended = "not converged: the last solve's tour was priced after it, its path is safe"
+    elif solve.transits_closing_round:
+        ended = "converged: the tour uses only priced transits (the last solve used no other)"
+    else:
+        ended = "converged: the tour uses only priced transits"
     return [("transit pricing", f"{solve.solve_rounds} solves, {ended}")]
 
 

@@ -267,6 +267,7 @@ def _solve_one(
         solve_time_s=solved.solve_time_s,
         solve_rounds=None if solved.lazy is None else solved.lazy.rounds,
         transits_converged=None if solved.lazy is None else solved.lazy.converged,
+        transits_closing_round=None if solved.lazy is None else solved.lazy.closing_round,
         trim_rounds=trim_rounds,
         pricing_time_s=None if solved.lazy is None else solved.lazy.pricing_time_s,
     )

@@ -49,6 +49,9 @@ class SolveFigures:
     #: the last tour uses only priced transits (every part's, in parts mode); False: the
     #: rounds ran out first, and some transit in the tour was priced only after its solve
     transits_converged: bool | None = None
+    #: the rounds ran out and a closing solve over priced transits only made the last tour
+    #: (in some part, in parts mode): converged, but "feasible", never proved optimal
+    transits_closing_round: bool | None = None
     #: tour-aware trims of a free plane at a coverage target
     trim_rounds: int | None = None
     #: what a boat's (or fenced plane's) transit pricing took, beside the solver's own time
@@ -236,6 +239,7 @@ _GROUPS = ("solve", "trim", "fleet", "fence", "boat")
 _OPTIONAL = (
     "solve_rounds",
     "transits_converged",
+    "transits_closing_round",
     "trim_rounds",
     "pricing_time_s",
     "mission_share_coverage",

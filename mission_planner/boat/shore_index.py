@@ -19,7 +19,8 @@ import shapely
 from numba import njit
 from shapely.geometry import MultiPolygon, Polygon
 
-from mission_planner.coverage.types import Arc, Segment
+from mission_planner.coverage.segment_rows import segment_rows
+from mission_planner.coverage.types import Segment
 
 __all__ = ["ShoreIndex"]
 
@@ -50,11 +51,58 @@ class ShoreIndex:
         self._stamp = np.zeros(len(edges), dtype=np.int64)
         self._queries = np.zeros(1, dtype=np.int64)
 
+    def first_safe_words(
+        self, words: np.ndarray, starts: np.ndarray, radius_m: float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """For each pair, the shortest of its Dubins words (``words``: (n, 6, 3) from
+        ``dubins_words``, from poses ``starts`` (n, 3)) that meets no edge, and its length
+        (metres): word -1 and length inf where every word does. The words are tried shortest
+        first, ties in ``WORDS`` order, as ``dubins_paths`` lists them. Whether the start
+        itself is in the water is the caller's test (one per pair, not per word)."""
+        return _first_safe_words(
+            np.ascontiguousarray(words, dtype=np.float64),
+            np.ascontiguousarray(starts, dtype=np.float64),
+            float(radius_m),
+            self._edges,
+            self._grid,
+            self._shape[0],
+            self._shape[1],
+            self._ptr,
+            self._ids,
+            self._stamp,
+            self._queries,
+        )
+
+    def lines_cross(self, p: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """For each straight line p[i] -> q[i] ((n, 2) each), whether it meets an edge."""
+        p = np.asarray(p, dtype=float).reshape(-1, 2)
+        q = np.asarray(q, dtype=float).reshape(-1, 2)
+        d = q - p
+        rows = np.zeros((len(p), 1, 6))
+        rows[:, 0, 1:3] = p
+        rows[:, 0, 3] = np.arctan2(d[:, 1], d[:, 0])
+        rows[:, 0, 4] = np.hypot(d[:, 0], d[:, 1])
+        return _paths_cross(
+            rows,
+            self._edges,
+            self._grid,
+            self._shape[0],
+            self._shape[1],
+            self._ptr,
+            self._ids,
+            self._stamp,
+            self._queries,
+        )
+
     def crosses(self, segments: tuple[Segment, ...]) -> bool:
         """Whether any straight or arc of the path meets an edge of the boundary."""
+        return self.rows_cross(segment_rows(segments))
+
+    def rows_cross(self, rows: np.ndarray) -> bool:
+        """:meth:`crosses` of a path given as rows (see ``coverage.segment_rows``)."""
         return bool(
             _path_crosses(
-                segment_rows(segments),
+                np.ascontiguousarray(rows, dtype=np.float64),
                 self._edges,
                 self._grid,
                 self._shape[0],
@@ -65,18 +113,6 @@ class ShoreIndex:
                 self._queries,
             )
         )
-
-
-def segment_rows(segments: tuple[Segment, ...]) -> np.ndarray:
-    """(m, 6) rows for the kernel: is_arc, x, y, heading, length, signed turn (+1/-1 arcs)."""
-    rows = np.empty((len(segments), 6))
-    for i, s in enumerate(segments):
-        p = s.start
-        if isinstance(s, Arc):
-            rows[i] = (1.0, p.x_m, p.y_m, p.heading_rad, s.angle_rad, s.turn * s.radius_m)
-        else:
-            rows[i] = (0.0, p.x_m, p.y_m, p.heading_rad, s.length_m, 0.0)
-    return rows
 
 
 @njit(cache=True)
@@ -213,3 +249,60 @@ def _path_crosses(rows, edges, grid, nx, ny, ptr, ids, stamp, queries):  # pragm
                     if _meets_straight(edges[e], px, py, qx, qy):
                         return True
     return False
+
+
+@njit(cache=True)
+def _paths_cross(paths, edges, grid, nx, ny, ptr, ids, stamp, queries):  # pragma: no cover
+    """:func:`_path_crosses` of each path (n, m, 6) of ``m`` rows."""
+    out = np.empty(len(paths), dtype=np.bool_)
+    for i in range(len(paths)):
+        out[i] = _path_crosses(paths[i], edges, grid, nx, ny, ptr, ids, stamp, queries)
+    return out
+
+
+# Turn of each letter of each word, in WORDS order (LSL, RSR, LSR, RSL, RLR, LRL); 0 = straight.
+_WORD_TURNS = np.array(
+    [[1, 0, 1], [-1, 0, -1], [1, 0, -1], [-1, 0, 1], [-1, 1, -1], [1, -1, 1]], dtype=np.float64
+)
+# Pieces shorter than this fraction of the radius are left out (as ``dubins._build`` does).
+_DROP_UNIT = 1e-12
+
+
+@njit(cache=True)
+def _first_safe_words(  # pragma: no cover - compiled
+    words, starts, r, edges, grid, nx, ny, ptr, ids, stamp, queries
+):
+    n = len(words)
+    best = np.full(n, -1, dtype=np.int64)
+    length = np.full(n, np.inf)
+    rows = np.empty((3, 6))
+    totals = np.empty(6)
+    for i in range(n):
+        for k in range(6):
+            t, p, q = words[i, k, 0], words[i, k, 1], words[i, k, 2]
+            totals[k] = r * (t + p + q) if math.isfinite(t) else np.inf
+        for k in np.argsort(totals, kind="mergesort"):
+            if not math.isfinite(totals[k]):
+                break
+            x, y, h = starts[i, 0], starts[i, 1], starts[i, 2]
+            m = 0
+            for piece in range(3):
+                unit = words[i, k, piece]
+                if unit <= _DROP_UNIT:
+                    continue
+                turn = _WORD_TURNS[k, piece]
+                if turn == 0.0:
+                    rows[m, 0], rows[m, 1], rows[m, 2], rows[m, 3] = 0.0, x, y, h
+                    rows[m, 4], rows[m, 5] = unit * r, 0.0
+                    x, y = x + unit * r * math.cos(h), y + unit * r * math.sin(h)
+                else:
+                    rows[m, 0], rows[m, 1], rows[m, 2], rows[m, 3] = 1.0, x, y, h
+                    rows[m, 4], rows[m, 5] = unit, turn * r
+                    cx, cy = x - turn * r * math.sin(h), y + turn * r * math.cos(h)
+                    h = h + turn * unit
+                    x, y = cx + turn * r * math.sin(h), cy - turn * r * math.cos(h)
+                m += 1
+            if not _path_crosses(rows[:m], edges, grid, nx, ny, ptr, ids, stamp, queries):
+                best[i], length[i] = k, totals[k]
+                break
+    return best, length

@@ -2,7 +2,8 @@
 
 ``WaterTransits.path(a, b)`` is what the boat drives from pose ``a`` to pose ``b``:
 1. the shortest of the Dubins words that stays inside safe water (the turn at a pass end
-   usually does; an alternate word often does when the shortest swings onto the shore);
+   usually does; an alternate word often does when the shortest swings onto the shore),
+   found by a compiled kernel, for many transits at once where the solve asks ahead;
 2. otherwise the shortest water path between the two points (a funnel through the
    triangulated routing water, which keeps a turning clearance from the shore), its corners
    rounded to the turn radius, joined to the two poses by Dubins connectors; the connectors'
@@ -24,7 +25,7 @@ from mission_planner.boat.fillet import fillet_polyline
 from mission_planner.boat.navmesh import NavMesh
 from mission_planner.boat.shore_index import ShoreIndex
 from mission_planner.boat.water import Water, inside_point
-from mission_planner.coverage.dubins import dubins_path, dubins_paths
+from mission_planner.coverage.dubins import dubins_path, dubins_word_path, dubins_words
 from mission_planner.coverage.types import TRANSIT, Pose, Segment
 from mission_planner.errors import UnsafePlan
 
@@ -46,13 +47,44 @@ class WaterTransits:
         self.mesh = NavMesh(water.routing)
         self._shore = ShoreIndex(water.safe)
         self._cache: dict[tuple[float, ...], tuple[float, tuple[Segment, ...]]] = {}
+        # shortest safe Dubins word of transits priced in bulk: (word or -1, its t p q, length)
+        self._words: dict[tuple[float, ...], tuple[int, tuple[float, float, float], float]] = {}
         self.routed = 0  # transits that had to go around land
         self.failed = 0  # transits with no safe path found
 
     @property
     def priced(self) -> int:
         """Distinct transits priced so far (a Dubins word, a routed path, or none found)."""
-        return len(self._cache)
+        return len(self._cache.keys() | self._words.keys())
+
+    def clear_lines(self, xy: np.ndarray, points: np.ndarray) -> np.ndarray:
+        """Which points (n, 2) a straight line from ``xy`` reaches inside safe water (both
+        ends in it, no edge met): there the water distance is the straight distance."""
+        points = np.asarray(points, dtype=float).reshape(-1, 2)
+        start = np.broadcast_to(np.asarray(xy, dtype=float), points.shape)
+        inside = self.water.inside(points) & self.water.inside(start[:1])[0]
+        return inside & ~self._shore.lines_cross(start, points)
+
+    def word_lengths(self, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
+        """Length of each transit (n, 3) -> (n, 3) where a Dubins word of it stays in safe
+        water (the shortest such, as :meth:`length` would find), inf where it must be routed.
+
+        Compiled and in bulk (a few µs a transit): the solve prices its likely transits this
+        way before it starts. The words found are remembered; routing waits until a tour
+        asks for the transit.
+        """
+        starts = np.asarray(starts, dtype=float).reshape(-1, 3)
+        ends = np.asarray(ends, dtype=float).reshape(-1, 3)
+        words = dubins_words(starts, ends, self.turn_radius_m)
+        best, lengths = self._shore.first_safe_words(words, starts, self.turn_radius_m)
+        inside = self.water.inside(starts[:, :2])
+        best[~inside], lengths[~inside] = -1, np.inf
+        rows = words[np.arange(len(best)), np.maximum(best, 0)].tolist()
+        for key, word, tpq, length in zip(
+            np.hstack([starts, ends]).tolist(), best.tolist(), rows, lengths.tolist(), strict=True
+        ):
+            self._words[tuple(key)] = (word, tuple(tpq), length)
+        return lengths
 
     @property
     def slack_m(self) -> float:
@@ -118,9 +150,12 @@ class WaterTransits:
         return found
 
     def _solve(self, a: Pose, b: Pose) -> tuple[float, tuple[Segment, ...]]:
-        for length, segments in dubins_paths(a, b, self.turn_radius_m):
-            if self.is_safe(segments):
-                return length, segments
+        key = (a.x_m, a.y_m, a.heading_rad, b.x_m, b.y_m, b.heading_rad)
+        if key not in self._words:
+            self.word_lengths(np.array([key[:3]]), np.array([key[3:]]))
+        word, tpq, length = self._words[key]
+        if word >= 0:
+            return length, dubins_word_path(a, word, tpq, self.turn_radius_m)
         routed = self._routed(a, b)
         if routed is None:
             self.failed += 1

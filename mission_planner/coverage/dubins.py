@@ -39,6 +39,8 @@ __all__ = [
     "dubins_path",
     "dubins_path_batch",
     "dubins_paths",
+    "dubins_word_path",
+    "dubins_words",
 ]
 
 WORDS: tuple[str, ...] = ("LSL", "RSR", "LSR", "RSL", "RLR", "LRL")
@@ -195,6 +197,22 @@ def dubins_lengths(starts: np.ndarray, ends: np.ndarray, radius_m: float) -> np.
     if r == 0.0:
         return np.hypot(e[:, 0] - s[:, 0], e[:, 1] - s[:, 1])
     return _pair_lengths(_circles(s, r), _circles(e, r), r)
+
+
+def dubins_words(starts: np.ndarray, ends: np.ndarray, radius_m: float) -> np.ndarray:
+    """(n, 6, 3) unit-radius ``(t, p, q)`` of every word (:data:`WORDS` order) of every pair
+    of poses (n, 3); t = inf marks an infeasible word. Radius > 0."""
+    r = _check_radius(radius_m)
+    s, e = _as_poses("starts", starts), _as_poses("ends", ends)
+    return _pair_words(_circles(s, r), _circles(e, r))
+
+
+def dubins_word_path(
+    start: Pose, word: int, tpq: tuple[float, float, float], radius_m: float, kind: Kind = TRANSIT
+) -> tuple[Segment, ...]:
+    """The pieces of word ``WORDS[word]`` with unit lengths ``tpq`` (from :func:`dubins_words`)
+    from ``start``, as :func:`dubins_paths` builds them."""
+    return _build(start, WORDS[word], tpq, _check_radius(radius_m), kind)
 
 
 def dubins_length_matrix(

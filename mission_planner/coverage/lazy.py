@@ -19,6 +19,7 @@ peninsula one round at a time.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable
@@ -50,6 +51,13 @@ WARM_ROUND_SHARE = 0.1
 #: no tour at all in less); one from the last tour needs only its descent.
 COLD_ROUND_MIN_S = 0.5
 WARM_ROUND_MIN_S = 0.01
+#: Before the first solve, each exit's this many cheapest entries (by Dubins weight) are priced
+#: in bulk where the model can (a Dubins word that stays in the water; routing still waits).
+AHEAD_PER_EXIT = 12
+#: ... and then, a few times over, each exit's this many cheapest by the weights so far are
+#: priced outright (routed if need be): the transits a tour uses most are then real.
+AHEAD_ROUTED_PER_EXIT = 4
+AHEAD_ROUTED_PASSES = 3
 
 
 def min_round_s(warm: bool) -> float:
@@ -83,6 +91,8 @@ class LazyRounds:
     solver_time_s: float = 0.0
     #: the transit model's time, pricing the tours' edges
     pricing_time_s: float = 0.0
+    #: converged by a closing solve over priced transits only (see ``solve_lazily``)
+    closing_round: bool = False
 
 
 SolveOnce = Callable[[GtspProblem, float, np.ndarray | None], GtspSolution]
@@ -117,48 +127,186 @@ def solve_lazily(
     Pricing is the transit model's work, not the search's: it is timed apart
     (``LazyRounds.pricing_time_s``).
     """
-    entries, exits = entry_exit_arrays(passes)
-    cells = np.repeat([p.cell_index for p in passes], 2)
     if end_xy is None:
         end_xy = (start.x_m, start.y_m) if isinstance(start, Pose) else start
-    priced: set[tuple[int, int]] = set()
-    raised = 0
+    pricer = _Pricer(problem, passes, model, start, end_xy)
+    t_pricing = time.perf_counter()
+    raised = pricer.ahead()
+    pricing_s = time.perf_counter() - t_pricing
     solution = solve_once(problem, FIRST_ROUND_SHARE * time_limit_s, initial)
     solver_s = solution.solve_time_s
-    pricing_s = 0.0
     for rounds in range(1, MAX_ROUNDS + EXTRA_ROUNDS + 1):
-        changed = False
         t_pricing = time.perf_counter()
         tour = np.asarray(solution.tour)
-        for u, v in zip(tour, np.roll(tour, -1), strict=True):
-            u, v = int(u), int(v)
-            if (u, v) in priced or (v == 0 and not price_returns):
-                continue
-            priced.add((u, v))
-            a, b = _edge_poses(u, v, entries, exits, start, end_xy)
-            real = model.length(a, b)
-            real = real if math.isfinite(real) else FAILED_TRANSIT_M
-            if real > problem.weights[u, v] + 1e-6:
-                if u and v and math.isfinite(real) and real < FAILED_TRANSIT_M:
-                    _spread(problem.weights, exits, entries, cells, u, v, real, model.slack_m)
-                problem.weights[u, v] = real
-                raised += 1
-                changed = True
+        used = [
+            (int(u), int(v))
+            for u, v in zip(tour, np.roll(tour, -1), strict=True)
+            if price_returns or v != 0
+        ]
+        changed = pricer.price([edge for edge in used if edge not in pricer.priced])
+        raised += changed
         pricing_s += time.perf_counter() - t_pricing
         failed = bool((problem.weights[tour, np.roll(tour, -1)] >= FAILED_TRANSIT_M).any())
-        # past MAX_ROUNDS, solve again only to get rid of a transit with no way through
-        if (
-            not changed
-            or rounds >= MAX_ROUNDS + EXTRA_ROUNDS
-            or (rounds >= MAX_ROUNDS and not failed)
-        ):
-            found = LazyRounds(rounds, len(priced), raised, not changed, solver_s, pricing_s)
-            return solution, found
         share = WARM_ROUND_SHARE if warm else LATER_ROUND_SHARE
         later = max(min(time_limit_s * share, time_limit_s - solver_s), min_round_s(warm))
-        solution = solve_once(problem, later, np.asarray(solution.tour))
-        solver_s += solution.solve_time_s
+        # past MAX_ROUNDS, solve again only to get rid of a transit with no way through
+        if changed and rounds < MAX_ROUNDS + EXTRA_ROUNDS and (rounds < MAX_ROUNDS or failed):
+            solution = solve_once(problem, later, np.asarray(solution.tour))
+            solver_s += solution.solve_time_s
+            continue
+        closing = bool(changed)
+        if closing:
+            solution = _closing_solve(
+                problem, pricer.priced, solution, solve_once, later, price_returns
+            )
+            solver_s += solution.solve_time_s
+        solves = rounds + closing
+        found = LazyRounds(solves, len(pricer.priced), raised, True, solver_s, pricing_s, closing)
+        return solution, found
     raise AssertionError("unreachable")  # pragma: no cover
+
+
+#: Weight of an unpriced transit in the closing solve: no tour of priced ones is that long.
+CLOSING_BARRIER_M = 1e8
+
+
+def _closing_solve(
+    problem: GtspProblem,
+    priced: set[tuple[int, int]],
+    last: GtspSolution,
+    solve_once: SolveOnce,
+    seconds: float,
+    price_returns: bool,
+) -> GtspSolution:
+    """The rounds ran out with a tour that was priced only after its solve: solve once more
+    from it with every unpriced transit barred (``CLOSING_BARRIER_M``), so the tour that comes
+    back is one whose every transit was real before the solve (the last tour itself is one:
+    every transit of it is priced now). Returns to vertex 0 keep their weights when they
+    are not priced (``price_returns`` False). The weights keep the bars.
+
+    The tour is then only "feasible": a bound or proof over barred weights says nothing
+    about the real problem, so the last unbarred solve's bound is kept.
+    """
+    weights = problem.weights
+    u, v = (np.array(side, dtype=np.int64) for side in zip(*priced, strict=True))
+    kept = weights[u, v].copy()
+    returns = weights[:, 0].copy()
+    weights[np.isfinite(weights)] = CLOSING_BARRIER_M
+    weights[u, v] = kept
+    if not price_returns:
+        weights[:, 0] = returns
+    solution = solve_once(problem, seconds, np.asarray(last.tour))
+    tour = np.asarray(solution.tour)
+    if (weights[tour, np.roll(tour, -1)] >= CLOSING_BARRIER_M).any():
+        solution = dataclasses.replace(solution, tour=np.asarray(last.tour))
+    return dataclasses.replace(solution, status="feasible", lower_bound=last.lower_bound)
+
+
+class _Pricer:
+    """One problem's edges priced by the transit model: the weights raised, what is priced."""
+
+    def __init__(
+        self,
+        problem: GtspProblem,
+        passes: list[Pass],
+        model: TransitModel,
+        start: tuple[float, float] | Pose,
+        end_xy: tuple[float, float],
+    ) -> None:
+        self.problem = problem
+        self.entries, self.exits = entry_exit_arrays(passes)
+        self.cells = np.repeat([p.cell_index for p in passes], 2)
+        self.model = model
+        self.start, self.end_xy = start, end_xy
+        self.priced: set[tuple[int, int]] = set()
+
+    def _joined(
+        self, xy: np.ndarray, cell: int, points: np.ndarray, cells: np.ndarray
+    ) -> np.ndarray:
+        """Which points (n, 2) a straight line from ``xy`` reaches in the water: the model's
+        exact answer where it has one (``clear_lines``), else those in the same boustrophedon
+        cell (a straight line between two points of one cell stays in it, give or take its
+        curved ends; a curved pass has no cell, -1)."""
+        clear = getattr(self.model, "clear_lines", None)
+        if clear is not None:
+            return clear(xy, points)
+        return (cells == cell) & (cell >= 0)
+
+    def _spreads(self, u: int, v: int) -> bool:
+        """Whether a raised weight u -> v raises its neighbours': always with a model that
+        answers ``clear_lines``; by cells only between two different cells."""
+        if hasattr(self.model, "clear_lines"):
+            return True
+        cu, cv = self.cells[u - 1], self.cells[v - 1]
+        return bool(cu >= 0 and cv >= 0 and cu != cv)
+
+    def price(self, edges: list[tuple[int, int]]) -> int:
+        """Price the edges (u, v), raise their weights (and by the triangle inequality their
+        neighbours', see the module's docstring), mark them priced; how many went up."""
+        weights, raised = self.problem.weights, 0
+        for u, v in edges:
+            self.priced.add((u, v))
+            a, b = _edge_poses(u, v, self.entries, self.exits, self.start, self.end_xy)
+            real = self.model.length(a, b)
+            real = real if math.isfinite(real) else FAILED_TRANSIT_M
+            if real > weights[u, v] + 1e-6:
+                if u and v and real < FAILED_TRANSIT_M and self._spreads(u, v):
+                    slack = self.model.slack_m
+                    _spread(
+                        weights,
+                        self.exits,
+                        self.entries,
+                        self.cells,
+                        u,
+                        v,
+                        real,
+                        slack,
+                        self._joined,
+                    )
+                weights[u, v] = real
+                raised += 1
+        return raised
+
+    def ahead(self) -> int:
+        """Price the transits a tour is most likely to use before the first solve; how many
+        weights went up.
+
+        Only for a model that prices Dubins words in bulk (its ``word_lengths``): each exit's
+        ``AHEAD_PER_EXIT`` cheapest entries that way, then each exit's
+        ``AHEAD_ROUTED_PER_EXIT`` cheapest by the weights so far outright, routed if need be,
+        until those are all real (at most ``AHEAD_ROUTED_PASSES`` times). Without it the
+        solver keeps finding cheap Dubins weights across land, a few dozen a round, and the
+        rounds do not converge.
+        """
+        bulk = getattr(self.model, "word_lengths", None)
+        weights = self.problem.weights[1:, 1:]  # pass to pass (a view)
+        if bulk is None or weights.shape[1] < 2:
+            return 0
+        rows, cols = _cheapest(weights, AHEAD_PER_EXIT)
+        lengths = bulk(self.exits[rows], self.entries[cols])
+        found = np.isfinite(lengths)
+        rows, cols, real = rows[found], cols[found], lengths[found]
+        up = real > weights[rows, cols] + 1e-6
+        weights[rows[up], cols[up]] = real[up]
+        self.priced.update(zip((rows + 1).tolist(), (cols + 1).tolist(), strict=True))
+        raised = int(up.sum())
+        for _ in range(AHEAD_ROUTED_PASSES):
+            rows, cols = _cheapest(weights, AHEAD_ROUTED_PER_EXIT)
+            todo = [(r + 1, c + 1) for r, c in zip(rows.tolist(), cols.tolist(), strict=True)]
+            todo = [edge for edge in todo if edge not in self.priced]
+            if not todo:
+                break
+            raised += self.price(todo)
+        return raised
+
+
+def _cheapest(weights: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """Each row's ``k`` lowest finite weights to another pass, as (rows, cols) index arrays."""
+    k = min(k, weights.shape[1] - 1)
+    rows = np.repeat(np.arange(len(weights)), k)
+    cols = np.argpartition(weights, k, axis=1)[:, :k].ravel()
+    keep = np.isfinite(weights[rows, cols]) & (rows // 2 != cols // 2)
+    return rows[keep], cols[keep]
 
 
 def _spread(
@@ -170,19 +318,27 @@ def _spread(
     v: int,
     real: float,
     slack: float,
+    joined: Callable[[np.ndarray, int, np.ndarray, np.ndarray], np.ndarray],
 ) -> None:
-    """Raise the weights between exits near u and entries near v (and back) to their bound."""
+    """Raise the weights between exits near u and entries near v (and back) to their bound.
+
+    ``joined(xy, cell, points, cells)`` says which points a straight line from ``xy`` (of
+    ``cell``) reaches in the water: only those are near in the triangle inequality's sense.
+    """
     excess = real - slack - weights[u, v]
-    cu, cv = cells[u - 1], cells[v - 1]
-    if excess <= 0 or cu < 0 or cv < 0 or cu == cv:
+    if excess <= 0:
         return
     radius = excess / 2
-    ends = ((exits[u - 1, :2], entries[v - 1, :2]), (exits[v - 1, :2], entries[u - 1, :2]))
-    for (a_xy, b_xy), (ca, cb) in zip(ends, ((cu, cv), (cv, cu)), strict=True):
+    # from near u's exit to near v's entry, and back: the water distance is symmetric, so
+    # a way from near v's entry to near u's exit is bounded the same (from those two points)
+    x_u, e_v, cu, cv = exits[u - 1, :2], entries[v - 1, :2], cells[u - 1], cells[v - 1]
+    for a_xy, b_xy, cell_a, cell_b in ((x_u, e_v, cu, cv), (e_v, x_u, cv, cu)):
         near_a = np.hypot(*(exits[:, :2] - a_xy).T)
         near_b = np.hypot(*(entries[:, :2] - b_xy).T)
-        rows = np.flatnonzero((near_a < radius) & (cells == ca))
-        cols = np.flatnonzero((near_b < radius) & (cells == cb))
+        rows = np.flatnonzero(near_a < radius)
+        cols = np.flatnonzero(near_b < radius)
+        rows = rows[joined(a_xy, cell_a, exits[rows, :2], cells[rows])]
+        cols = cols[joined(b_xy, cell_b, entries[cols, :2], cells[cols])]
         if len(rows) == 0 or len(cols) == 0:
             continue
         bound = real - slack - near_a[rows][:, None] - near_b[cols][None, :]

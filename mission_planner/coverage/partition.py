@@ -178,6 +178,7 @@ def solve_in_parts(
             converged=all(r.converged for r in part_rounds),
             solver_time_s=solver_s,
             pricing_time_s=sum(r.pricing_time_s for r in part_rounds),
+            closing_round=any(r.closing_round for r in part_rounds),
         )
     return PartsTour(tuple(steps), solver_s, lazy)
 

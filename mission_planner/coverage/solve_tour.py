@@ -158,9 +158,8 @@ def solve_tour(
     if solution.lower_bound is not None and graph == "complete" and solution.lower_bound > bound:
         bound = solution.lower_bound
         method = _solver_bound_method(solution, problem.n_clusters)
-    status = (
-        solution.status if graph == "complete" and (lazy is None or lazy.converged) else "feasible"
-    )
+    exact = lazy is None or (lazy.converged and not lazy.closing_round)
+    status = solution.status if graph == "complete" and exact else "feasible"
     steps = steps_from_tour(solution.tour)
     transit = solution.cost
     if transits is not None:  # the last round's weights may still hold unpriced Dubins lengths

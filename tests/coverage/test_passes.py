@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 import shapely
-from shapely.geometry import LineString, MultiPolygon, Polygon, box
+from shapely.geometry import LineString, MultiLineString, MultiPolygon, Polygon, box
 
 from mission_planner.coverage.decomposition import decompose
 from mission_planner.coverage.passes import make_passes
+from mission_planner.coverage.verify import buffer_lines
 from mission_planner.geo import load_area
 from tests.conftest import GEODATA, SHARED_LAKES, shared_lake
 
@@ -69,3 +71,15 @@ def test_every_shared_lake_is_covered(lake, swath):
     passes = make_passes(decompose(outline, angle), swath, angle)
     covered = area.polygon.intersection(_covered(passes, swath)).area / area.area_m2
     assert covered >= 0.995
+
+
+def test_buffering_lines_one_by_one_gives_the_multi_line_buffer():
+    rng = np.random.default_rng(2)
+    lines = [
+        LineString(np.cumsum(rng.normal(0, 30, (int(rng.integers(2, 40)), 2)), axis=0) + c)
+        for c in rng.uniform(0, 500, (60, 2))
+    ]
+    together = MultiLineString(lines).buffer(25.0, quad_segs=8)
+    one_by_one = buffer_lines(lines, 25.0, 8)
+    assert one_by_one.symmetric_difference(together).area < 1e-6 * together.area
+    assert buffer_lines([], 25.0, 8).is_empty
