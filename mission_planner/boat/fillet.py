@@ -5,6 +5,11 @@ fillet. Where two neighbouring fillets do not fit on the edge between them, the 
 into the corner its neighbours make (or, failing that, a corner is cut) and the test repeats:
 the result follows the polyline with every remaining corner rounded.
 The pieces are chained pose to pose, so the result joins exactly in position and heading.
+
+Compiled (numba, cached on disk): a routed transit is filleted for every landing tried, and
+in Python, with a Pose and a Segment per piece, it was 1 ms a route and the largest share of
+Lake Murray's routing (issue 19's profile). :func:`fillet_rows` gives the pieces as rows
+(:mod:`mission_planner.coverage.segment_rows`); :func:`fillet_polyline` as segments.
 """
 
 from __future__ import annotations
@@ -12,90 +17,17 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
-from mission_planner.coverage.types import Arc, Kind, Pose, Segment, Straight
+from mission_planner.coverage.segment_rows import segments_from_rows
+from mission_planner.coverage.types import Kind, Segment
 
-__all__ = ["drivable_corners", "fillet_polyline", "turn_angles"]
+__all__ = ["fillet_polyline", "fillet_rows"]
 
 # Points closer than this are one point (metres).
 _SAME_M = 1e-6
 # Corners that turn less than this are straight on (radians).
 _STRAIGHT_RAD = 1e-9
-
-
-def _dedupe(points: np.ndarray, closed: bool) -> np.ndarray:
-    pts = np.asarray(points, dtype=float).reshape(-1, 2)
-    keep = np.ones(len(pts), dtype=bool)
-    keep[1:] = np.hypot(*np.diff(pts, axis=0).T) > _SAME_M
-    pts = pts[keep]
-    if closed and len(pts) > 1 and math.hypot(*(pts[-1] - pts[0])) <= _SAME_M:
-        pts = pts[:-1]
-    return pts
-
-
-def turn_angles(points: np.ndarray, closed: bool) -> np.ndarray:
-    """Signed turn at every vertex (radians, + is left); 0 at the two ends of an open line."""
-    edges = np.roll(points, -1, axis=0) - points if closed else np.diff(points, axis=0)
-    heading = np.arctan2(edges[:, 1], edges[:, 0])
-    if closed:
-        turn = heading - np.roll(heading, 1)
-    else:
-        turn = np.concatenate([[0.0], heading[1:] - heading[:-1], [0.0]])
-    return (turn + math.pi) % (2 * math.pi) - math.pi
-
-
-def drivable_corners(points: np.ndarray, radius_m: float, closed: bool) -> np.ndarray:
-    """The polyline's vertices with the corners too tight for their fillets merged or cut.
-
-    An edge too short for the fillets at both its ends is replaced by the point where its two
-    neighbouring edges meet (a rounded corner, simplified to a few vertices, becomes the sharp
-    corner it rounds, and the fillet rounds it again, without tilting the edges beside it).
-    Where they meet far away (nearly parallel edges), the sharper corner is cut instead.
-    """
-    pts = _dedupe(points, closed)
-    while len(pts) >= (3 if closed else 2):
-        turn = turn_angles(pts, closed)
-        need = radius_m * np.tan(np.abs(turn) / 2)
-        lengths = np.hypot(*np.diff(np.vstack([pts, pts[:1]]) if closed else pts, axis=0).T)
-        nxt = np.roll(need, -1)[: len(lengths)]
-        short = np.flatnonzero(need[: len(lengths)] + nxt > lengths * (1 + 1e-9))
-        if len(short) == 0:
-            return pts
-        pts = _fix_short_edge(pts, int(short[np.argmin(lengths[short])]), need, closed)
-    return pts
-
-
-def _fix_short_edge(pts: np.ndarray, i: int, need: np.ndarray, closed: bool) -> np.ndarray:
-    """Merge edge i (vertices i, i+1) into the meeting point of its neighbours, or cut a corner."""
-    n = len(pts)
-    j = (i + 1) % n
-    has_neighbours = (closed and n >= 4) or (not closed and i >= 1 and j <= n - 2)
-    if has_neighbours:
-        meet = _meeting_point(pts[(i - 1) % n], pts[i], pts[j], pts[(j + 1) % n])
-        span = np.hypot(*(pts[j] - pts[i]))
-        if meet is not None and np.hypot(*(meet - (pts[i] + pts[j]) / 2)) <= 2 * span:
-            out = pts.copy()
-            out[i] = meet
-            return np.delete(out, j, axis=0)
-    ends = (0, n - 1)
-    drop = j if need[j] >= need[i] else i
-    if not closed and drop in ends:
-        drop = i if drop == j else j
-    if not closed and drop in ends:
-        return np.delete(pts, 1, axis=0) if n > 2 else pts[[0, -1]]
-    return np.delete(pts, drop, axis=0)
-
-
-def _meeting_point(
-    a0: np.ndarray, a1: np.ndarray, b0: np.ndarray, b1: np.ndarray
-) -> np.ndarray | None:
-    """Where the line a0-a1 (extended beyond a1) meets the line b0-b1 (extended before b0)."""
-    da, db = a1 - a0, b1 - b0
-    denom = da[0] * db[1] - da[1] * db[0]
-    if abs(denom) < 1e-12 * max(np.hypot(*da) * np.hypot(*db), 1e-300):
-        return None
-    t = ((b0[0] - a0[0]) * db[1] - (b0[1] - a0[1]) * db[0]) / denom
-    return a0 + t * da
 
 
 def fillet_polyline(
@@ -106,44 +38,173 @@ def fillet_polyline(
     An open line starts at its first point heading along its first edge and ends at its last
     point. A closed ring starts and ends at the middle of its longest edge.
     """
-    pts = drivable_corners(points, radius_m, closed)
+    return segments_from_rows(fillet_rows(points, radius_m, closed=closed), kind)
+
+
+def fillet_rows(points: np.ndarray, radius_m: float, *, closed: bool = False) -> np.ndarray:
+    """:func:`fillet_polyline` as (m, 6) rows."""
+    pts = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, 2))
+    return _fillet(pts, float(radius_m), bool(closed))
+
+
+@njit(cache=True)
+def _delete(pts, k):  # pragma: no cover - compiled
+    out = np.empty((len(pts) - 1, 2))
+    out[:k] = pts[:k]
+    out[k:] = pts[k + 1 :]
+    return out
+
+
+@njit(cache=True)
+def _dedupe(points, closed):  # pragma: no cover - compiled
+    n = len(points)
+    keep = np.ones(n, dtype=np.bool_)
+    for i in range(1, n):
+        step = math.hypot(points[i, 0] - points[i - 1, 0], points[i, 1] - points[i - 1, 1])
+        keep[i] = step > _SAME_M
+    pts = points[keep]
+    if (
+        closed
+        and len(pts) > 1
+        and math.hypot(pts[-1, 0] - pts[0, 0], pts[-1, 1] - pts[0, 1]) <= _SAME_M
+    ):
+        pts = pts[:-1]
+    return pts
+
+
+@njit(cache=True)
+def _turn_angles(pts, closed):  # pragma: no cover - compiled
+    """Signed turn at every vertex (radians, + is left); 0 at the two ends of an open line."""
+    n = len(pts)
+    m = n if closed else n - 1
+    heading = np.empty(m)
+    for i in range(m):
+        j = (i + 1) % n
+        heading[i] = np.arctan2(pts[j, 1] - pts[i, 1], pts[j, 0] - pts[i, 0])
+    turn = np.zeros(n)
+    for i in range(n):
+        if closed:
+            turn[i] = heading[i] - heading[(i - 1) % n]
+        elif 0 < i < n - 1:
+            turn[i] = heading[i] - heading[i - 1]
+        else:
+            continue
+        turn[i] = (turn[i] + math.pi) % (2 * math.pi) - math.pi
+    return turn
+
+
+@njit(cache=True)
+def _meeting_point(a0, a1, b0, b1):  # pragma: no cover - compiled
+    """Where the line a0-a1 (extended beyond a1) meets b0-b1 (extended before b0); found."""
+    dax, day = a1[0] - a0[0], a1[1] - a0[1]
+    dbx, dby = b1[0] - b0[0], b1[1] - b0[1]
+    denom = dax * dby - day * dbx
+    if abs(denom) < 1e-12 * max(math.hypot(dax, day) * math.hypot(dbx, dby), 1e-300):
+        return np.zeros(2), False
+    t = ((b0[0] - a0[0]) * dby - (b0[1] - a0[1]) * dbx) / denom
+    return np.array([a0[0] + t * dax, a0[1] + t * day]), True
+
+
+@njit(cache=True)
+def _fix_short_edge(pts, i, need, closed):  # pragma: no cover - compiled
+    """Merge edge i (vertices i, i+1) into the meeting point of its neighbours, or cut a corner."""
+    n = len(pts)
+    j = (i + 1) % n
+    has_neighbours = (closed and n >= 4) or (not closed and i >= 1 and j <= n - 2)
+    if has_neighbours:
+        meet, found = _meeting_point(pts[(i - 1) % n], pts[i], pts[j], pts[(j + 1) % n])
+        span = math.hypot(pts[j, 0] - pts[i, 0], pts[j, 1] - pts[i, 1])
+        mx, my = (pts[i, 0] + pts[j, 0]) / 2, (pts[i, 1] + pts[j, 1]) / 2
+        if found and math.hypot(meet[0] - mx, meet[1] - my) <= 2 * span:
+            out = pts.copy()
+            out[i] = meet
+            return _delete(out, j)
+    drop = j if need[j] >= need[i] else i
+    if not closed and (drop == 0 or drop == n - 1):
+        drop = i if drop == j else j
+    if not closed and (drop == 0 or drop == n - 1):
+        if n > 2:
+            return _delete(pts, 1)
+        out = np.empty((2, 2))
+        out[0], out[1] = pts[0], pts[-1]
+        return out
+    return _delete(pts, drop)
+
+
+@njit(cache=True)
+def _drivable_corners(points, radius_m, closed):  # pragma: no cover - compiled
+    """The polyline's vertices with the corners too tight for their fillets merged or cut.
+
+    An edge too short for the fillets at both its ends is replaced by the point where its two
+    neighbouring edges meet (a rounded corner, simplified to a few vertices, becomes the sharp
+    corner it rounds, and the fillet rounds it again, without tilting the edges beside it).
+    Where they meet far away (nearly parallel edges), the sharper corner is cut instead.
+    """
+    pts = _dedupe(points, closed)
+    while len(pts) >= (3 if closed else 2):
+        n = len(pts)
+        turn = _turn_angles(pts, closed)
+        need = radius_m * np.tan(np.abs(turn) / 2)
+        m = n if closed else n - 1
+        best, best_len = -1, np.inf
+        for i in range(m):
+            j = (i + 1) % n
+            length = math.hypot(pts[j, 0] - pts[i, 0], pts[j, 1] - pts[i, 1])
+            if need[i] + need[j] > length * (1 + 1e-9) and length < best_len:
+                best, best_len = i, length
+        if best < 0:
+            return pts
+        pts = _fix_short_edge(pts, best, need, closed)
+    return pts
+
+
+@njit(cache=True)
+def _fillet(points, radius_m, closed):  # pragma: no cover - compiled
+    pts = _drivable_corners(points, radius_m, closed)
     if closed:
-        if len(pts) < 3:
-            return ()
-        lengths = np.hypot(*np.diff(np.vstack([pts, pts[:1]]), axis=0).T)
-        first = int(np.argmax(lengths))
-        pts = np.roll(pts, -first, axis=0)
-        middle = (pts[0] + pts[1]) / 2
-        pts = np.vstack([middle, pts[1:], pts[:1], middle])
-    if len(pts) < 2:
-        return ()
-    turn = turn_angles(pts, closed=False)
-    edges = np.diff(pts, axis=0)
-    headings = np.arctan2(edges[:, 1], edges[:, 0])
-    pose = Pose(float(pts[0, 0]), float(pts[0, 1]), float(headings[0]))
-    segments: list[Segment] = []
-    for i in range(1, len(pts) - 1):
-        delta = float(turn[i])
-        tangent = radius_m * math.tan(abs(delta) / 2)
-        along = _along(pose, pts[i]) - tangent
-        pose = _straight(segments, pose, along, kind)
-        if abs(delta) > _STRAIGHT_RAD:
-            arc = Arc(pose, radius_m, 1 if delta > 0 else -1, abs(delta), kind)
-            segments.append(arc)
-            pose = arc.end
-    _straight(segments, pose, _along(pose, pts[-1]), kind)
-    return tuple(segments)
-
-
-def _along(pose: Pose, point: np.ndarray) -> float:
-    """How far ahead of ``pose`` the point lies, along its heading."""
-    h = pose.heading_rad
-    return (point[0] - pose.x_m) * math.cos(h) + (point[1] - pose.y_m) * math.sin(h)
-
-
-def _straight(segments: list[Segment], pose: Pose, length_m: float, kind: Kind) -> Pose:
-    if length_m <= _SAME_M:
-        return pose
-    seg = Straight(pose, length_m, kind)
-    segments.append(seg)
-    return seg.end
+        n = len(pts)
+        if n < 3:
+            return np.empty((0, 6))
+        first, longest = 0, -1.0
+        for i in range(n):
+            j = (i + 1) % n
+            length = math.hypot(pts[j, 0] - pts[i, 0], pts[j, 1] - pts[i, 1])
+            if length > longest:
+                first, longest = i, length
+        ring = np.empty((n + 2, 2))
+        for k in range(n):
+            ring[k + 1] = pts[(first + 1 + k) % n]
+        ring[0] = (pts[first] + pts[(first + 1) % n]) / 2
+        ring[n + 1] = ring[0]
+        ring[n] = pts[first]
+        pts = ring
+    n = len(pts)
+    if n < 2:
+        return np.empty((0, 6))
+    turn = _turn_angles(pts, False)
+    rows = np.empty((2 * n, 6))
+    m = 0
+    x, y = pts[0, 0], pts[0, 1]
+    h = np.arctan2(pts[1, 1] - pts[0, 1], pts[1, 0] - pts[0, 0])
+    for i in range(1, n):
+        if i < n - 1:
+            delta = turn[i]
+            along = (pts[i, 0] - x) * math.cos(h) + (pts[i, 1] - y) * math.sin(h)
+            along -= radius_m * math.tan(abs(delta) / 2)
+        else:
+            delta = 0.0
+            along = (pts[i, 0] - x) * math.cos(h) + (pts[i, 1] - y) * math.sin(h)
+        if along > _SAME_M:
+            rows[m, 0], rows[m, 1], rows[m, 2], rows[m, 3] = 0.0, x, y, h
+            rows[m, 4], rows[m, 5] = along, 0.0
+            x, y = x + along * math.cos(h), y + along * math.sin(h)
+            m += 1
+        if i < n - 1 and abs(delta) > _STRAIGHT_RAD:
+            d = 1.0 if delta > 0 else -1.0
+            rows[m, 0], rows[m, 1], rows[m, 2], rows[m, 3] = 1.0, x, y, h
+            rows[m, 4], rows[m, 5] = abs(delta), d * radius_m
+            cx, cy = x - d * radius_m * math.sin(h), y + d * radius_m * math.cos(h)
+            h = h + d * abs(delta)
+            x, y = cx + d * radius_m * math.sin(h), cy - d * radius_m * math.cos(h)
+            m += 1
+    return rows[:m].copy()

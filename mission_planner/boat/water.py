@@ -30,6 +30,9 @@ CLEARANCE_FACTOR = 1.1
 #: Pieces of left-out water smaller than this many square swaths are slivers, not worth a line.
 _REPORT_MIN_SWATHS2 = 0.25
 _QUAD_SEGS = 8
+#: Tolerance of the working water's outline in the reachable region (metres): far below
+#: any figure it feeds (see ``Water.reachable_lake``).
+REACHABLE_SIMPLIFY_M = 0.001
 
 
 def clearance_radius(turn_radius_m: float) -> float:
@@ -70,9 +73,12 @@ class Water:
     def reachable_lake(self) -> Polygon | MultiPolygon:
         """The part of the lake a boat working this water covers: working water plus margin.
 
-        Computed once: the layout and the checks both need it, and on a full-resolution
-        reservoir its buffer takes seconds (5.4 s on Lake Murray's outline)."""
-        return self.lake.intersection(self.working.buffer(self.shore_margin_m, _QUAD_SEGS))
+        Computed once (the layout and the checks both need it), from the working water
+        simplified by ``REACHABLE_SIMPLIFY_M``: the turning-clearance buffer that made it
+        leaves ~140,000 nearly collinear vertices on Lake Murray's outline, and GEOS buffers
+        them in 7.3 s; simplified, in 0.6 s, and the region moves by 1 m² in 198 km²."""
+        working = self.working.simplify(REACHABLE_SIMPLIFY_M)
+        return self.lake.intersection(working.buffer(self.shore_margin_m, _QUAD_SEGS))
 
 
 def make_water(
