@@ -1,13 +1,16 @@
 """The price of staying in the water: boat plans against plane plans of the same lakes.
 
-    python bench/boat.py [--lakes lake_murray_sc,lake_hartwell_sc_ga] [--swath 60]
-                         [--radius 8] [--margin 5] [--time-limit S]
+    python bench/boat.py [--lakes lake_murray_sc,lake_hartwell_sc_ga | all] [--swath 60]
+                         [--radius 8] [--margin 5] [--time-limit S] [--name boat]
 
 Per lake and vehicle, in a fresh process: plan length, transit share, verified coverage (of
 the whole lake, and for boats of the water a boat can reach), the boat's independent checks
 (share of the path inside safe water, closest approach to shore), transits routed around
-land, solve rounds, pass counts (straight / shoreline), unreachable water, wall time and
-peak memory. Writes bench/results/boat.json/.md.
+land, solve rounds (converged, by a closing solve or not), pass counts (straight /
+shoreline), unreachable water, wall time per stage and peak memory. The boat's pricing is
+split by kind: safe Dubins words (in bulk ahead of the solve, or one by one), routing round
+land, and the rest (the neighbours' bounds, bookkeeping). Writes bench/results/boat.json/.md
+(``--name`` another file, e.g. for every shared lake).
 """
 
 from __future__ import annotations
@@ -57,6 +60,9 @@ def case(lake: str, vehicle: str, swath: float, radius: float, margin: float, li
             "converged": s.get("transits_converged"),
             "pricing_s": s.get("pricing_time_s"),
             "priced": result.transits.priced,
+            "word_s": result.transits.word_time_s,
+            "routing_s": result.transits.routing_time_s,
+            "closing": s.get("transits_closing_round"),
             "shoreline_passes": s["shoreline_passes"],
             "unreachable_km2": s["unreachable_area_m2"] / 1e6,
         }
@@ -70,7 +76,10 @@ def main() -> None:
     parser.add_argument("--radius", type=float, default=8.0)
     parser.add_argument("--margin", type=float, default=5.0)
     parser.add_argument("--time-limit", type=float, default=10.0)
+    parser.add_argument("--name", default="boat", help="results file name under bench/results")
     args = parser.parse_args()
+    if args.lakes == "all":
+        args.lakes = ",".join(sorted(p.stem for p in SHARED_GEODATA.glob("*.geojson")))
     rows = []
     for lake in args.lakes.split(","):
         for vehicle in ("plane", "boat"):
@@ -100,12 +109,15 @@ def main() -> None:
         ("failed", "transits failed", "d"),
         ("rounds", "solve rounds", "d"),
         ("converged", "rounds converged", ""),
+        ("closing", "closing solve", ""),
         ("unreachable_km2", "unreachable km²", ".3f"),
         ("mode", "mode", ""),
         ("angle_s", "angle s", ".1f"),
         ("layout_s", "layout s", ".1f"),
         ("solve_s", "search s", ".1f"),
         ("priced", "transits priced", "d"),
+        ("word_s", "words s", ".1f"),
+        ("routing_s", "routing s", ".1f"),
         ("pricing_s", "pricing s", ".1f"),
         ("solve_stage_s", "solve stage s", ".1f"),
         ("verify_s", "checks s", ".1f"),
@@ -118,7 +130,7 @@ def main() -> None:
         f"native solver, time limit {args.time_limit:g} s\n\n"
     )
     table = print_table(rows, columns)
-    write_results("boat", rows, header + table)
+    write_results(args.name, rows, header + table)
 
 
 if __name__ == "__main__":

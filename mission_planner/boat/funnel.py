@@ -36,7 +36,7 @@ def taut_route(
     or -1 on the boundary.
     """
     return _taut_route(
-        pred.astype(np.int64),
+        np.asarray(pred, dtype=np.int64),
         src,
         dst,
         float(p[0]),

@@ -19,6 +19,7 @@ import shapely
 from numba import njit
 from shapely.geometry import MultiPolygon, Polygon
 
+from mission_planner.coverage.dubins import word_rows
 from mission_planner.coverage.segment_rows import segment_rows
 from mission_planner.coverage.types import Segment
 
@@ -260,14 +261,6 @@ def _paths_cross(paths, edges, grid, nx, ny, ptr, ids, stamp, queries):  # pragm
     return out
 
 
-# Turn of each letter of each word, in WORDS order (LSL, RSR, LSR, RSL, RLR, LRL); 0 = straight.
-_WORD_TURNS = np.array(
-    [[1, 0, 1], [-1, 0, -1], [1, 0, -1], [-1, 0, 1], [-1, 1, -1], [1, -1, 1]], dtype=np.float64
-)
-# Pieces shorter than this fraction of the radius are left out (as ``dubins._build`` does).
-_DROP_UNIT = 1e-12
-
-
 @njit(cache=True)
 def _first_safe_words(  # pragma: no cover - compiled
     words, starts, r, edges, grid, nx, ny, ptr, ids, stamp, queries
@@ -284,24 +277,7 @@ def _first_safe_words(  # pragma: no cover - compiled
         for k in np.argsort(totals, kind="mergesort"):
             if not math.isfinite(totals[k]):
                 break
-            x, y, h = starts[i, 0], starts[i, 1], starts[i, 2]
-            m = 0
-            for piece in range(3):
-                unit = words[i, k, piece]
-                if unit <= _DROP_UNIT:
-                    continue
-                turn = _WORD_TURNS[k, piece]
-                if turn == 0.0:
-                    rows[m, 0], rows[m, 1], rows[m, 2], rows[m, 3] = 0.0, x, y, h
-                    rows[m, 4], rows[m, 5] = unit * r, 0.0
-                    x, y = x + unit * r * math.cos(h), y + unit * r * math.sin(h)
-                else:
-                    rows[m, 0], rows[m, 1], rows[m, 2], rows[m, 3] = 1.0, x, y, h
-                    rows[m, 4], rows[m, 5] = unit, turn * r
-                    cx, cy = x - turn * r * math.sin(h), y + turn * r * math.cos(h)
-                    h = h + turn * unit
-                    x, y = cx + turn * r * math.sin(h), cy - turn * r * math.cos(h)
-                m += 1
+            m = word_rows(words[i, k], k, starts[i, 0], starts[i, 1], starts[i, 2], r, rows)
             if not _path_crosses(rows[:m], edges, grid, nx, ny, ptr, ids, stamp, queries):
                 best[i], length[i] = k, totals[k]
                 break

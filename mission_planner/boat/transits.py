@@ -17,15 +17,17 @@ the tour solver asks again.
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 from shapely.geometry import Point
 
-from mission_planner.boat.fillet import fillet_polyline
+from mission_planner.boat.fillet import fillet_rows
 from mission_planner.boat.navmesh import NavMesh
 from mission_planner.boat.shore_index import ShoreIndex
 from mission_planner.boat.water import Water, inside_point
-from mission_planner.coverage.dubins import dubins_path, dubins_word_path, dubins_words
+from mission_planner.coverage.dubins import dubins_rows, dubins_word_path, dubins_words
+from mission_planner.coverage.segment_rows import row_end, rows_length, segments_from_rows
 from mission_planner.coverage.types import TRANSIT, Pose, Segment
 from mission_planner.errors import UnsafePlan
 
@@ -46,11 +48,14 @@ class WaterTransits:
         self.turn_radius_m = turn_radius_m
         self.mesh = NavMesh(water.routing)
         self._shore = ShoreIndex(water.safe)
-        self._cache: dict[tuple[float, ...], tuple[float, tuple[Segment, ...]]] = {}
+        # length and path rows of each transit priced (rows None: a Dubins word, in _words)
+        self._cache: dict[tuple[float, ...], tuple[float, np.ndarray | None]] = {}
         # shortest safe Dubins word of transits priced in bulk: (word or -1, its t p q, length)
         self._words: dict[tuple[float, ...], tuple[int, tuple[float, float, float], float]] = {}
         self.routed = 0  # transits that had to go around land
         self.failed = 0  # transits with no safe path found
+        self.word_time_s = 0.0  # finding the safe Dubins words (in bulk or one by one)
+        self.routing_time_s = 0.0  # routing the rest round land
 
     @property
     def priced(self) -> int:
@@ -73,6 +78,7 @@ class WaterTransits:
         way before it starts. The words found are remembered; routing waits until a tour
         asks for the transit.
         """
+        t0 = time.perf_counter()
         starts = np.asarray(starts, dtype=float).reshape(-1, 3)
         ends = np.asarray(ends, dtype=float).reshape(-1, 3)
         words = dubins_words(starts, ends, self.turn_radius_m)
@@ -84,6 +90,7 @@ class WaterTransits:
             np.hstack([starts, ends]).tolist(), best.tolist(), rows, lengths.tolist(), strict=True
         ):
             self._words[tuple(key)] = (word, tuple(tpq), length)
+        self.word_time_s += time.perf_counter() - t0
         return lengths
 
     @property
@@ -99,14 +106,17 @@ class WaterTransits:
         """The safe transit; UnsafePlan when there is none (never a plain Dubins path that
         would cross land: the solver prices such a transit infinite, so a tour only asks for
         one when no tour avoids it)."""
-        length, segments = self._answer(a, b)
+        length, rows = self._answer(a, b)
         if not math.isfinite(length):
             raise UnsafePlan(
                 f"no transit by water from ({a.x_m:.0f}, {a.y_m:.0f}) to ({b.x_m:.0f}, "
                 f"{b.y_m:.0f}) m in the lake's UTM zone keeps a turning clearance from the "
                 "shore; try a smaller --turn-radius or --shore-margin"
             )
-        return segments
+        if rows is None:
+            word, tpq, _ = self._words[(a.x_m, a.y_m, a.heading_rad, b.x_m, b.y_m, b.heading_rad)]
+            return dubins_word_path(a, word, tpq, self.turn_radius_m)
+        return segments_from_rows(rows, TRANSIT)
 
     def polyline(self, p: np.ndarray, q: np.ndarray) -> np.ndarray:
         """A (k, 2) way by water from point ``p`` to ``q``, for what the autopilot drives
@@ -127,21 +137,20 @@ class WaterTransits:
         keep = np.r_[True, np.hypot(*np.diff(way, axis=0).T) > 1e-9]
         return way[keep]
 
-    def is_safe(self, segments: tuple[Segment, ...]) -> bool:
-        """The segments start in safe water and none of them meets its edge.
+    def _safe_rows(self, rows: np.ndarray) -> bool:
+        """The path (rows) starts in safe water and none of its pieces meets its edge.
 
         Exact (no sampling), and 20x sooner than sampling every metre through shapely: on
         84,000 Dubins words on Lake Murray 0.25 ms -> 11 µs each, and 8 words that the 1 m
         samples passed touch the shore between two samples.
         """
-        if not segments:
+        if len(rows) == 0:
             return True
-        first = segments[0].start
-        if not self.water.inside(np.array([[first.x_m, first.y_m]]))[0]:
+        if not self.water.inside(rows[:1, 1:3])[0]:
             return False
-        return not self._shore.crosses(segments)
+        return not self._shore.rows_cross(rows)
 
-    def _answer(self, a: Pose, b: Pose) -> tuple[float, tuple[Segment, ...]]:
+    def _answer(self, a: Pose, b: Pose) -> tuple[float, np.ndarray | None]:
         key = (a.x_m, a.y_m, a.heading_rad, b.x_m, b.y_m, b.heading_rad)
         found = self._cache.get(key)
         if found is None:
@@ -149,21 +158,23 @@ class WaterTransits:
             self._cache[key] = found
         return found
 
-    def _solve(self, a: Pose, b: Pose) -> tuple[float, tuple[Segment, ...]]:
+    def _solve(self, a: Pose, b: Pose) -> tuple[float, np.ndarray | None]:
         key = (a.x_m, a.y_m, a.heading_rad, b.x_m, b.y_m, b.heading_rad)
         if key not in self._words:
             self.word_lengths(np.array([key[:3]]), np.array([key[3:]]))
-        word, tpq, length = self._words[key]
+        word, _, length = self._words[key]
         if word >= 0:
-            return length, dubins_word_path(a, word, tpq, self.turn_radius_m)
+            return length, None
+        t0 = time.perf_counter()
         routed = self._routed(a, b)
+        self.routing_time_s += time.perf_counter() - t0
         if routed is None:
             self.failed += 1
-            return math.inf, ()
+            return math.inf, None
         self.routed += 1
-        return sum(s.length_m for s in routed), routed
+        return rows_length(routed), routed
 
-    def _routed(self, a: Pose, b: Pose) -> tuple[Segment, ...] | None:
+    def _routed(self, a: Pose, b: Pose) -> np.ndarray | None:
         """The shortest safe candidate among routed paths with different connector landings."""
         route = self.mesh.shortest_path(self._into_routing(a), self._into_routing(b))
         if route is None:
@@ -180,23 +191,24 @@ class WaterTransits:
             if len(route) == 2 and s_a + s_b > first:
                 continue
             candidate = self._through(a, b, route, s_a, s_b)
-            if self.is_safe(candidate):
+            if self._safe_rows(candidate):
                 return candidate
         return None
 
-    def _through(
-        self, a: Pose, b: Pose, route: np.ndarray, s_a: float, s_b: float
-    ) -> tuple[Segment, ...]:
+    def _through(self, a: Pose, b: Pose, route: np.ndarray, s_a: float, s_b: float) -> np.ndarray:
+        """Rows of the route filleted between connector landings ``s_a`` and ``s_b`` along its
+        first and last legs, joined to the poses by Dubins connectors."""
         r = self.turn_radius_m
         u0 = (route[1] - route[0]) / np.hypot(*(route[1] - route[0]))
         u1 = (route[-1] - route[-2]) / np.hypot(*(route[-1] - route[-2]))
         inner = np.vstack([route[0] + s_a * u0, route[1:-1], route[-1] - s_b * u1])
-        middle = fillet_polyline(inner, r, TRANSIT)
-        if not middle:
-            return dubins_path(a, b, r)
-        head = dubins_path(a, middle[0].start, r)
-        tail = dubins_path(middle[-1].end, b, r)
-        return head + middle + tail
+        middle = fillet_rows(inner, r)
+        start, end = a.as_array(), b.as_array()
+        if len(middle) == 0:
+            return dubins_rows(start, end, r)
+        head = dubins_rows(start, middle[0, 1:4], r)
+        tail = dubins_rows(row_end(middle[-1]), end, r)
+        return np.vstack([head, middle, tail])
 
     def _into_routing(self, pose: Pose) -> tuple[float, float]:
         """The pose's position, or the nearest routing-water point if it lies outside."""

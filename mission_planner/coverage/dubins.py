@@ -39,8 +39,10 @@ __all__ = [
     "dubins_path",
     "dubins_path_batch",
     "dubins_paths",
+    "dubins_rows",
     "dubins_word_path",
     "dubins_words",
+    "word_rows",
 ]
 
 WORDS: tuple[str, ...] = ("LSL", "RSR", "LSR", "RSL", "RLR", "LRL")
@@ -213,6 +215,62 @@ def dubins_word_path(
     """The pieces of word ``WORDS[word]`` with unit lengths ``tpq`` (from :func:`dubins_words`)
     from ``start``, as :func:`dubins_paths` builds them."""
     return _build(start, WORDS[word], tpq, _check_radius(radius_m), kind)
+
+
+# Turn of each letter of each word, in WORDS order; 0 is the straight.
+_WORD_TURNS = np.array(
+    [[1, 0, 1], [-1, 0, -1], [1, 0, -1], [-1, 0, 1], [-1, 1, -1], [1, -1, 1]], dtype=np.float64
+)
+
+
+@njit(cache=True, nogil=True)
+def word_rows(tpq, word, x, y, h, r, rows):  # pragma: no cover - compiled
+    """Write word ``WORDS[word]`` (unit lengths ``tpq``) from pose (x, y, h) at radius ``r``
+    into ``rows`` (3, 6) as path rows (:mod:`mission_planner.coverage.segment_rows`); return
+    how many. Empty pieces are left out as :func:`dubins_paths` does; two arcs of the same
+    turn that meet are kept apart (one circle, the same ground)."""
+    m = 0
+    for piece in range(3):
+        unit = tpq[piece]
+        if unit <= _DROP_UNIT:
+            continue
+        turn = _WORD_TURNS[word, piece]
+        rows[m, 1], rows[m, 2], rows[m, 3] = x, y, h
+        if turn == 0.0:
+            rows[m, 0], rows[m, 4], rows[m, 5] = 0.0, unit * r, 0.0
+            x, y = x + unit * r * math.cos(h), y + unit * r * math.sin(h)
+        else:
+            rows[m, 0], rows[m, 4], rows[m, 5] = 1.0, unit, turn * r
+            cx, cy = x - turn * r * math.sin(h), y + turn * r * math.cos(h)
+            h = h + turn * unit
+            x, y = cx + turn * r * math.sin(h), cy - turn * r * math.cos(h)
+        m += 1
+    return m
+
+
+@njit(cache=True, nogil=True)
+def _shortest_rows(a, b, r):  # pragma: no cover - compiled
+    tpq = np.empty((6, 3))
+    _words(a, b, tpq)
+    best, best_len = 0, np.inf
+    for k in range(6):
+        total = tpq[k, 0] + tpq[k, 1] + tpq[k, 2]
+        if total < best_len:
+            best, best_len = k, total
+    rows = np.empty((3, 6))
+    m = word_rows(tpq[best], best, a[5], a[6], a[4], r, rows)
+    return rows[:m].copy()
+
+
+def dubins_rows(start: np.ndarray, end: np.ndarray, radius_m: float) -> np.ndarray:
+    """The shortest Dubins path from pose ``start`` to ``end`` ((3,) each) as path rows (the
+    first shortest word in :data:`WORDS` order, as :func:`dubins_path`). Radius > 0."""
+    r = _check_radius(radius_m)
+    s = np.asarray(start, dtype=np.float64).reshape(1, 3)
+    e = np.asarray(end, dtype=np.float64).reshape(1, 3)
+    a = np.concatenate([_circles(s, r)[0], s[0, :2]])
+    b = np.concatenate([_circles(e, r)[0], e[0, :2]])
+    return _shortest_rows(a, b, r)
 
 
 def dubins_length_matrix(

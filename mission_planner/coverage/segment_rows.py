@@ -9,11 +9,13 @@ built only for the transits a tour drives.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from mission_planner.coverage.types import Arc, Kind, Pose, Segment, Straight
 
-__all__ = ["rows_length", "segment_rows", "segments_from_rows"]
+__all__ = ["row_end", "rows_length", "segment_rows", "segments_from_rows"]
 
 
 def segment_rows(segments: tuple[Segment, ...]) -> np.ndarray:
@@ -44,3 +46,14 @@ def rows_length(rows: np.ndarray) -> float:
     """Length of the path (metres): straights' lengths, arcs' radius x angle."""
     rows = np.asarray(rows).reshape(-1, 6)
     return float(np.sum(np.where(rows[:, 0] > 0, rows[:, 4] * np.abs(rows[:, 5]), rows[:, 4])))
+
+
+def row_end(row: np.ndarray) -> np.ndarray:
+    """The pose (x, y, heading) where a row's piece ends (as ``Straight.end``/``Arc.end``)."""
+    is_arc, x, y, h, amount, signed_r = (float(v) for v in row)
+    if not is_arc:
+        return np.array([x + amount * math.cos(h), y + amount * math.sin(h), h])
+    d, r = (1.0 if signed_r > 0 else -1.0), abs(signed_r)
+    cx, cy = x - d * r * math.sin(h), y + d * r * math.cos(h)
+    phi = h + d * amount
+    return np.array([cx + d * r * math.sin(phi), cy - d * r * math.cos(phi), phi])
