@@ -51,6 +51,17 @@ class ShoreIndex:
         self._ptr, self._ids = _bucket(self._edges, self._grid, *self._shape)
         self._stamp = np.zeros(len(edges), dtype=np.int64)
         self._queries = np.zeros(1, dtype=np.int64)
+        # what every kernel takes after its own arguments: the grid and its scratch
+        self._index = (
+            self._edges,
+            self._grid,
+            self._shape[0],
+            self._shape[1],
+            self._ptr,
+            self._ids,
+            self._stamp,
+            self._queries,
+        )
 
     def first_safe_words(
         self, words: np.ndarray, starts: np.ndarray, radius_m: float
@@ -64,14 +75,7 @@ class ShoreIndex:
             np.ascontiguousarray(words, dtype=np.float64),
             np.ascontiguousarray(starts, dtype=np.float64),
             float(radius_m),
-            self._edges,
-            self._grid,
-            self._shape[0],
-            self._shape[1],
-            self._ptr,
-            self._ids,
-            self._stamp,
-            self._queries,
+            *self._index,
         )
 
     def lines_cross(self, p: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -85,14 +89,7 @@ class ShoreIndex:
         rows[:, 0, 4] = np.hypot(d[:, 0], d[:, 1])
         return _paths_cross(
             rows,
-            self._edges,
-            self._grid,
-            self._shape[0],
-            self._shape[1],
-            self._ptr,
-            self._ids,
-            self._stamp,
-            self._queries,
+            *self._index,
         )
 
     def crosses(self, segments: tuple[Segment, ...]) -> bool:
@@ -104,14 +101,7 @@ class ShoreIndex:
         return bool(
             _path_crosses(
                 np.ascontiguousarray(rows, dtype=np.float64),
-                self._edges,
-                self._grid,
-                self._shape[0],
-                self._shape[1],
-                self._ptr,
-                self._ids,
-                self._stamp,
-                self._queries,
+                *self._index,
             )
         )
 
