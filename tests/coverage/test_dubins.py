@@ -23,6 +23,13 @@ from mission_planner.coverage.dubins import (
     dubins_lengths,
     dubins_path,
     dubins_paths,
+    dubins_rows,
+)
+from mission_planner.coverage.segment_rows import (
+    row_end,
+    rows_length,
+    segment_rows,
+    segments_from_rows,
 )
 from mission_planner.coverage.types import COVERAGE, TRANSIT, Arc, Pose, Straight
 from mission_planner.errors import InvalidOption
@@ -478,3 +485,16 @@ def test_bad_shapes_and_options():
         dubins_lengths(np.zeros((2, 3)), np.zeros((3, 3)), 1.0)
     with pytest.raises(InvalidOption, match="workers"):
         dubins_length_matrix(np.zeros((2, 3)), np.zeros((2, 3)), 1.0, workers=0)
+
+
+def test_rows_of_the_shortest_word_are_the_path_dubins_path_builds():
+    rng = np.random.default_rng(8)
+    for _ in range(500):
+        a, b = rng.uniform([-80, -80, -4], [80, 80, 4], (2, 3))
+        segments = dubins_path(Pose(*a), Pose(*b), 7.0)
+        rows = dubins_rows(a, b, 7.0)
+        assert rows_length(rows) == pytest.approx(sum(s.length_m for s in segments), abs=1e-9)
+        end = row_end(rows[-1]) if len(rows) else a
+        assert math.hypot(end[0] - b[0], end[1] - b[1]) < 1e-6
+        # rows and segments convert into each other
+        np.testing.assert_allclose(segment_rows(segments_from_rows(rows, TRANSIT)), rows)
