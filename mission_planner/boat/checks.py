@@ -6,6 +6,8 @@ against safe water (the lake less the shore margin) and measured to the real sho
 
 from __future__ import annotations
 
+import itertools
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -14,9 +16,9 @@ from shapely.geometry import MultiPolygon, Polygon
 from shapely.geometry.base import BaseGeometry
 
 from mission_planner.boat.water import Water
-from mission_planner.coverage.types import Path
+from mission_planner.coverage.types import Path, sample_run
 
-__all__ = ["BoatChecks", "boat_checks", "inside_share", "min_shore_distance"]
+__all__ = ["BoatChecks", "boat_checks", "inside_share", "min_shore_distance", "sampled_xy"]
 
 #: Samples along the path for the inside-safe-water test (metres).
 INSIDE_SPACING_M = 1.0
@@ -24,6 +26,8 @@ INSIDE_SPACING_M = 1.0
 DISTANCE_SPACING_M = 5.0
 #: The closest approach is searched first among the samples this near the shore (metres).
 NEAR_SHORE_M = 50.0
+#: Points sampled and tested at a time.
+CHUNK_POINTS = 2_000_000
 
 
 @dataclass(frozen=True)
@@ -43,13 +47,15 @@ def boat_checks(water: Water, paths: tuple[Path, ...], missed: BaseGeometry) -> 
     ``missed`` is the part of the lake the plan's verification found uncovered.
     """
     inside, first = inside_share(water, paths)
-    sparse = np.concatenate([line[:, :2] for p in paths for line in p.sample(DISTANCE_SPACING_M)])
+    closest = min(
+        min_shore_distance(water.lake, xy) for xy in sampled_xy(paths, DISTANCE_SPACING_M)
+    )
     reachable = water.reachable_lake
     missed_here = shapely.intersection(missed, reachable).area
     return BoatChecks(
         inside_safe_fraction=inside,
         first_outside_xy=first,
-        min_shore_distance_m=min_shore_distance(water.lake, sparse),
+        min_shore_distance_m=closest,
         reachable_coverage=1.0 - missed_here / reachable.area if reachable.area > 0 else 0.0,
         unreachable_area_m2=float(sum(u.area_m2 for u in water.unreachable)),
     )
@@ -57,13 +63,31 @@ def boat_checks(water: Water, paths: tuple[Path, ...], missed: BaseGeometry) -> 
 
 def inside_share(water: Water, paths: tuple[Path, ...]) -> tuple[float, tuple[float, float] | None]:
     """Share of the paths' 1 m samples inside the water's limit, and the first sample outside."""
-    dense = np.concatenate([line[:, :2] for p in paths for line in p.sample(INSIDE_SPACING_M)])
-    inside = water.inside(dense)
-    outside = np.flatnonzero(~inside)
-    first = (
-        None if len(outside) == 0 else (float(dense[outside[0], 0]), float(dense[outside[0], 1]))
-    )
-    return float(inside.mean()), first
+    inside = total = 0
+    first: tuple[float, float] | None = None
+    for xy in sampled_xy(paths, INSIDE_SPACING_M):
+        ok = water.inside(xy)
+        inside, total = inside + int(ok.sum()), total + len(ok)
+        outside = np.flatnonzero(~ok)
+        if first is None and len(outside):
+            first = (float(xy[outside[0], 0]), float(xy[outside[0], 1]))
+    return inside / total if total else 1.0, first
+
+
+def sampled_xy(paths: tuple[Path, ...], spacing_m: float) -> Iterator[np.ndarray]:
+    """The paths' points every ``spacing_m`` (as ``Path.sample``), in chunks of at most about
+    ``CHUNK_POINTS``: memory stays bounded on any survey (Saimaa's 164,000 km at 1 m is 164
+    million points, and sampling them in one go peaked at 16 GB)."""
+    for path in paths:
+        segments = path.segments
+        if not segments:
+            continue
+        reach = np.cumsum([s.length_m for s in segments]) / spacing_m
+        bounds = np.searchsorted(reach, np.arange(CHUNK_POINTS, reach[-1], CHUNK_POINTS))
+        cuts = np.unique(np.r_[0, bounds + 1, len(segments)].clip(0, len(segments)))
+        for i, (lo, hi) in enumerate(itertools.pairwise(cuts)):
+            xy = sample_run(segments[lo:hi], spacing_m)[:, :2]
+            yield xy if i == 0 else xy[1:]  # a chunk's first point is the last one's end
 
 
 def min_shore_distance(lake: Polygon | MultiPolygon, xy: np.ndarray) -> float:

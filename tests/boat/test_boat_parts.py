@@ -131,3 +131,15 @@ def test_a_transit_with_no_way_by_water_is_an_error_not_a_straight_dubins_path()
         UnsafePlan, match="no transit by water from \\(100, 200\\) to \\(800, 200\\)"
     ):
         transits.path(here, beyond)
+
+
+def test_the_checks_sample_a_path_in_chunks_exactly_as_in_one_go(monkeypatch):
+    from mission_planner.boat import checks
+    from tests.conftest import sample_boat_plan
+
+    paths = sample_boat_plan().paths
+    whole = np.concatenate([line[:, :2] for p in paths for line in p.sample(1.0)])
+    monkeypatch.setattr(checks, "CHUNK_POINTS", 997)  # dozens of chunks
+    chunked = list(checks.sampled_xy(paths, 1.0))
+    assert len(chunked) > 20
+    np.testing.assert_array_equal(np.concatenate(chunked), whole)
