@@ -7,8 +7,11 @@ against safe water (the lake less the shore margin) and measured to the real sho
 from __future__ import annotations
 
 import itertools
-from collections.abc import Iterator
+import os
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
+from typing import TypeVar
 
 import numpy as np
 import shapely
@@ -16,9 +19,9 @@ from shapely.geometry import MultiPolygon, Polygon
 from shapely.geometry.base import BaseGeometry
 
 from mission_planner.boat.water import Water
-from mission_planner.coverage.types import Path, sample_run
+from mission_planner.coverage.types import Path, Segment, sample_run
 
-__all__ = ["BoatChecks", "boat_checks", "inside_share", "min_shore_distance", "sampled_xy"]
+__all__ = ["BoatChecks", "boat_checks", "inside_share", "map_samples", "min_shore_distance"]
 
 #: Samples along the path for the inside-safe-water test (metres).
 INSIDE_SPACING_M = 1.0
@@ -26,8 +29,10 @@ INSIDE_SPACING_M = 1.0
 DISTANCE_SPACING_M = 5.0
 #: The closest approach is searched first among the samples this near the shore (metres).
 NEAR_SHORE_M = 50.0
-#: Points sampled and tested at a time.
+#: Points sampled and tested at a time (per thread).
 CHUNK_POINTS = 2_000_000
+
+T = TypeVar("T")
 
 
 @dataclass(frozen=True)
@@ -47,15 +52,16 @@ def boat_checks(water: Water, paths: tuple[Path, ...], missed: BaseGeometry) -> 
     ``missed`` is the part of the lake the plan's verification found uncovered.
     """
     inside, first = inside_share(water, paths)
+    shore = _shore_edges(water.lake)
     closest = min(
-        min_shore_distance(water.lake, xy) for xy in sampled_xy(paths, DISTANCE_SPACING_M)
+        map_samples(lambda xy: _nearest(shore, xy), paths, DISTANCE_SPACING_M), default=np.inf
     )
     reachable = water.reachable_lake
     missed_here = shapely.intersection(missed, reachable).area
     return BoatChecks(
         inside_safe_fraction=inside,
         first_outside_xy=first,
-        min_shore_distance_m=closest,
+        min_shore_distance_m=float(closest),
         reachable_coverage=1.0 - missed_here / reachable.area if reachable.area > 0 else 0.0,
         unreachable_area_m2=float(sum(u.area_m2 for u in water.unreachable)),
     )
@@ -63,21 +69,27 @@ def boat_checks(water: Water, paths: tuple[Path, ...], missed: BaseGeometry) -> 
 
 def inside_share(water: Water, paths: tuple[Path, ...]) -> tuple[float, tuple[float, float] | None]:
     """Share of the paths' 1 m samples inside the water's limit, and the first sample outside."""
-    inside = total = 0
-    first: tuple[float, float] | None = None
-    for xy in sampled_xy(paths, INSIDE_SPACING_M):
+
+    def count(xy: np.ndarray) -> tuple[int, int, tuple[float, float] | None]:
         ok = water.inside(xy)
-        inside, total = inside + int(ok.sum()), total + len(ok)
         outside = np.flatnonzero(~ok)
-        if first is None and len(outside):
-            first = (float(xy[outside[0], 0]), float(xy[outside[0], 1]))
+        first = (float(xy[outside[0], 0]), float(xy[outside[0], 1])) if len(outside) else None
+        return int(ok.sum()), len(ok), first
+
+    counts = map_samples(count, paths, INSIDE_SPACING_M)
+    inside, total = sum(c[0] for c in counts), sum(c[1] for c in counts)
+    first = next((c[2] for c in counts if c[2] is not None), None)
     return inside / total if total else 1.0, first
 
 
-def sampled_xy(paths: tuple[Path, ...], spacing_m: float) -> Iterator[np.ndarray]:
-    """The paths' points every ``spacing_m`` (as ``Path.sample``), in chunks of at most about
-    ``CHUNK_POINTS``: memory stays bounded on any survey (Saimaa's 164,000 km at 1 m is 164
-    million points, and sampling them in one go peaked at 16 GB)."""
+def map_samples(
+    fn: Callable[[np.ndarray], T], paths: tuple[Path, ...], spacing_m: float
+) -> list[T]:
+    """``fn`` of the paths' points every ``spacing_m`` (as ``Path.sample``), chunk by chunk
+    in path order, on a thread per CPU (numpy's sampling and shapely's tests release the GIL:
+    2x on 2 cores). Chunks of about ``CHUNK_POINTS`` keep memory bounded on any survey
+    (Saimaa's 164,000 km at 1 m is 164 million points: in one go, 16 GB)."""
+    chunks = []
     for path in paths:
         segments = path.segments
         if not segments:
@@ -85,23 +97,40 @@ def sampled_xy(paths: tuple[Path, ...], spacing_m: float) -> Iterator[np.ndarray
         reach = np.cumsum([s.length_m for s in segments]) / spacing_m
         bounds = np.searchsorted(reach, np.arange(CHUNK_POINTS, reach[-1], CHUNK_POINTS))
         cuts = np.unique(np.r_[0, bounds + 1, len(segments)].clip(0, len(segments)))
-        for i, (lo, hi) in enumerate(itertools.pairwise(cuts)):
-            xy = sample_run(segments[lo:hi], spacing_m)[:, :2]
-            yield xy if i == 0 else xy[1:]  # a chunk's first point is the last one's end
+        # a later chunk's first point is the end of the chunk before
+        chunks += [(segments[lo:hi], i > 0) for i, (lo, hi) in enumerate(itertools.pairwise(cuts))]
+
+    def run(chunk: tuple[tuple[Segment, ...], bool]) -> T:
+        xy = sample_run(chunk[0], spacing_m)[:, :2]
+        return fn(xy[1:] if chunk[1] else xy)
+
+    with ThreadPoolExecutor(min(os.cpu_count() or 1, max(len(chunks), 1))) as pool:
+        return list(pool.map(run, chunks))
 
 
 def min_shore_distance(lake: Polygon | MultiPolygon, xy: np.ndarray) -> float:
-    """Closest approach of the points (n, 2) to the shoreline (indexed, not n x edges).
+    """Closest approach of the points (n, 2) to the shoreline (indexed, not n x edges)."""
+    return _nearest(_shore_edges(lake), xy)
+
+
+def _shore_edges(lake: Polygon | MultiPolygon) -> shapely.STRtree:
+    """The lake's boundary edges, indexed."""
+    rings = shapely.get_rings(shapely.get_parts(lake))
+    coords, ring_index = shapely.get_coordinates(rings, return_index=True)
+    same_ring = ring_index[1:] == ring_index[:-1]
+    edges = shapely.linestrings(np.stack([coords[:-1][same_ring], coords[1:][same_ring]], axis=1))
+    return shapely.STRtree(edges)
+
+
+def _nearest(tree: shapely.STRtree, xy: np.ndarray) -> float:
+    """Closest approach of the points (n, 2) to the indexed edges.
 
     The points within ``NEAR_SHORE_M`` of an edge are searched first: the index then prunes
     every point far out on the water, most of a path (on Lake Murray's outline, 3.6 s -> 0.8 s
     for 426,000 points). Only when none is that close are all searched without a bound.
     """
-    rings = shapely.get_rings(shapely.get_parts(lake))
-    coords, ring_index = shapely.get_coordinates(rings, return_index=True)
-    same_ring = ring_index[1:] == ring_index[:-1]
-    edges = shapely.linestrings(np.stack([coords[:-1][same_ring], coords[1:][same_ring]], axis=1))
-    tree = shapely.STRtree(edges)
+    if len(xy) == 0:
+        return np.inf
     points = shapely.points(xy)
     _, dist = tree.query_nearest(
         points, return_distance=True, all_matches=False, max_distance=NEAR_SHORE_M

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import shapely
@@ -31,6 +33,8 @@ __all__ = [
 #: Segments per quarter circle of the half-swath buffer: one polygonal approximation for every
 #: coverage check (plan, trim, missions), so their figures agree.
 COVER_QUAD_SEGS = 16
+#: Below this many lines per thread, one thread buffers them all.
+_LINES_PER_THREAD = 500
 
 
 def path_lines(
@@ -69,15 +73,27 @@ def buffer_lines(
     lines: BaseGeometry | Sequence[BaseGeometry], distance_m: float, quad_segs: int
 ) -> BaseGeometry:
     """Points within ``distance_m`` of any of the lines: each line buffered alone, then one
-    cascaded union.
+    cascaded union, in spatial slices on a thread per CPU (GEOS releases the GIL).
 
     The same region as buffering the whole multi-line at once, about ten times sooner: GEOS
     buffers a multi-geometry by noding every offset curve against every other (the boat's
-    5,804 passes on Lake Murray, 216,000 vertices: 21.4 s at once, 2.4 s this way).
+    5,804 passes on Lake Murray, 216,000 vertices: 21.4 s at once, 2.4 s this way, and 2
+    threads take a coverage check there from 4.8 to 3.0 s).
     """
     parts = shapely.get_parts(lines) if isinstance(lines, BaseGeometry) else np.asarray(lines)
     if len(parts) == 0:
         return Polygon()
+    workers = min(os.cpu_count() or 1, len(parts) // _LINES_PER_THREAD)
+    if workers <= 1:
+        return _buffered_union(parts, distance_m, quad_segs)
+    order = np.argsort(shapely.get_x(shapely.centroid(parts)), kind="stable")
+    slices = np.array_split(parts[order], workers)
+    with ThreadPoolExecutor(workers) as pool:
+        pieces = list(pool.map(lambda p: _buffered_union(p, distance_m, quad_segs), slices))
+    return shapely.union_all(pieces)
+
+
+def _buffered_union(parts: np.ndarray, distance_m: float, quad_segs: int) -> BaseGeometry:
     return shapely.union_all(shapely.buffer(parts, distance_m, quad_segs=quad_segs))
 
 

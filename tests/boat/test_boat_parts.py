@@ -140,6 +140,6 @@ def test_the_checks_sample_a_path_in_chunks_exactly_as_in_one_go(monkeypatch):
     paths = sample_boat_plan().paths
     whole = np.concatenate([line[:, :2] for p in paths for line in p.sample(1.0)])
     monkeypatch.setattr(checks, "CHUNK_POINTS", 997)  # dozens of chunks
-    chunked = list(checks.sampled_xy(paths, 1.0))
+    chunked = checks.map_samples(lambda xy: xy, paths, 1.0)
     assert len(chunked) > 20
     np.testing.assert_array_equal(np.concatenate(chunked), whole)

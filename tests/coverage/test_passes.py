@@ -73,11 +73,12 @@ def test_every_shared_lake_is_covered(lake, swath):
     assert covered >= 0.995
 
 
-def test_buffering_lines_one_by_one_gives_the_multi_line_buffer():
+@pytest.mark.parametrize("count", [60, 1200])  # one thread, and slices on every CPU
+def test_buffering_lines_one_by_one_gives_the_multi_line_buffer(count):
     rng = np.random.default_rng(2)
     lines = [
         LineString(np.cumsum(rng.normal(0, 30, (int(rng.integers(2, 40)), 2)), axis=0) + c)
-        for c in rng.uniform(0, 500, (60, 2))
+        for c in rng.uniform(0, 500, (count, 2))
     ]
     together = MultiLineString(lines).buffer(25.0, quad_segs=8)
     one_by_one = buffer_lines(lines, 25.0, 8)
