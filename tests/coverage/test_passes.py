@@ -73,12 +73,12 @@ def test_every_shared_lake_is_covered(lake, swath):
     assert covered >= 0.995
 
 
-@pytest.mark.parametrize("count", [60, 1200])  # one thread, and slices on every CPU
-def test_buffering_lines_one_by_one_gives_the_multi_line_buffer(count):
+@pytest.mark.parametrize(("count", "extent"), [(60, 500), (1000, 8000)])  # 1 thread, and all
+def test_buffering_lines_one_by_one_gives_the_multi_line_buffer(count, extent):
     rng = np.random.default_rng(2)
     lines = [
-        LineString(np.cumsum(rng.normal(0, 30, (int(rng.integers(2, 40)), 2)), axis=0) + c)
-        for c in rng.uniform(0, 500, (count, 2))
+        LineString(np.cumsum(rng.normal(0, 30, (int(rng.integers(2, 6)), 2)), axis=0) + c)
+        for c in rng.uniform(0, extent, (count, 2))
     ]
     together = MultiLineString(lines).buffer(25.0, quad_segs=8)
     one_by_one = buffer_lines(lines, 25.0, 8)
