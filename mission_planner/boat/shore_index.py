@@ -211,13 +211,9 @@ def _path_crosses(rows, edges, grid, nx, ny, ptr, ids, stamp, queries):  # pragm
             ay, by = _cell_range(cy - r, cy + r, y0, cell, ny)
             for ix in range(ax, bx + 1):
                 for iy in range(ay, by + 1):
-                    for j in range(ptr[ix * ny + iy], ptr[ix * ny + iy + 1]):
-                        e = ids[j]
-                        if stamp[e] == query:
-                            continue
-                        stamp[e] = query
-                        if _meets_arc(edges[e], cx, cy, r, start, sweep):
-                            return True
+                    piece = (cx, cy, r, start, sweep)
+                    if _cell_meets(ix * ny + iy, True, piece, edges, ptr, ids, stamp, query):
+                        return True
             continue
         qx, qy = px + length * math.cos(h), py + length * math.sin(h)
         ax, bx = _cell_range(min(px, qx), max(px, qx), x0, cell, nx)
@@ -232,13 +228,26 @@ def _path_crosses(rows, edges, grid, nx, ny, ptr, ids, stamp, queries):  # pragm
                 ya, yb = py, qy
             ay, by = _cell_range(min(ya, yb) - 1e-9, max(ya, yb) + 1e-9, y0, cell, ny)
             for iy in range(ay, by + 1):
-                for j in range(ptr[ix * ny + iy], ptr[ix * ny + iy + 1]):
-                    e = ids[j]
-                    if stamp[e] == query:
-                        continue
-                    stamp[e] = query
-                    if _meets_straight(edges[e], px, py, qx, qy):
-                        return True
+                piece = (px, py, qx, qy, 0.0)
+                if _cell_meets(ix * ny + iy, False, piece, edges, ptr, ids, stamp, query):
+                    return True
+    return False
+
+
+@njit(cache=True)
+def _cell_meets(c, is_arc, piece, edges, ptr, ids, stamp, query):  # pragma: no cover
+    """Whether the piece (an arc's centre, radius, start angle and sweep, or a straight's two
+    ends) meets an edge of grid cell ``c`` not yet tested for this row."""
+    for j in range(ptr[c], ptr[c + 1]):
+        e = ids[j]
+        if stamp[e] == query:
+            continue
+        stamp[e] = query
+        if is_arc:
+            if _meets_arc(edges[e], piece[0], piece[1], piece[2], piece[3], piece[4]):
+                return True
+        elif _meets_straight(edges[e], piece[0], piece[1], piece[2], piece[3]):
+            return True
     return False
 
 
