@@ -10,11 +10,17 @@ optimal for the weights (every unpriced weight is still a lower bound).
 One priced detour also teaches the solver about its neighbours: if the way from exit ``u`` to
 entry ``v`` is ``L`` long, the way between any exit ``u'`` near ``u`` and entry ``v'`` near ``v``
 is at least ``L - |uu'| - |vv'| - slack`` (the triangle inequality on water distances; the slack
-covers the turns at both ends), in either direction. "Near" means in the same boustrophedon
-cell: a straight line between two points of one cell stays in it, give or take its curved
-ends, while two points a stone's throw apart across a peninsula are far apart by water.
-Raising those weights at once keeps the next solve from trying every hop across the same
+covers the turns at both ends), in either direction. "Near" means joined by a straight line in
+the water: the model's exact answer where it has one (``clear_lines``), else the same
+boustrophedon cell (a straight line between two points of one cell stays in it, give or take
+its curved ends), while two points a stone's throw apart across a peninsula are far apart by
+water. Raising those weights at once keeps the next solve from trying every hop across the same
 peninsula one round at a time.
+
+A model that prices Dubins words in bulk (``word_lengths``) prices the likely transits before
+the first solve (:meth:`_Pricer.ahead`). Even so, on real lakes each solve finds a few dozen
+new cheap-looking transits across land, round after round; when the rounds run out, a closing
+solve over priced transits only (:func:`_closing_solve`) ends with a tour that used no other.
 """
 
 from __future__ import annotations
