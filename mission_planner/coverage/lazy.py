@@ -35,7 +35,7 @@ from typing import Protocol
 import numpy as np
 
 from mission_planner.coverage.graph import arrival_pose, departure_pose, entry_exit_arrays
-from mission_planner.coverage.solvers import GtspProblem, GtspSolution
+from mission_planner.coverage.solvers import GtspProblem, GtspSolution, tour_cost
 from mission_planner.coverage.types import Pass, Pose, Segment
 
 __all__ = ["FAILED_TRANSIT_M", "LazyRounds", "TransitModel", "min_round_s", "solve_lazily"]
@@ -204,7 +204,8 @@ def _closing_solve(
     solution = solve_once(problem, seconds, np.asarray(last.tour))
     tour = np.asarray(solution.tour)
     if (weights[tour, np.roll(tour, -1)] >= CLOSING_BARRIER_M).any():
-        solution = dataclasses.replace(solution, tour=np.asarray(last.tour))
+        tour = np.asarray(last.tour)
+        solution = dataclasses.replace(solution, tour=tour, cost=tour_cost(weights, tour))
     return dataclasses.replace(solution, status="feasible", lower_bound=last.lower_bound)
 
 
