@@ -95,14 +95,15 @@ def _turn_angles(pts, closed):  # pragma: no cover - compiled
 
 @njit(cache=True)
 def _meeting_point(a0, a1, b0, b1):  # pragma: no cover - compiled
-    """Where the line a0-a1 (extended beyond a1) meets b0-b1 (extended before b0); found."""
+    """Where the line a0-a1 (extended beyond a1) meets b0-b1 (extended before b0): x, y and
+    whether they meet at all."""
     dax, day = a1[0] - a0[0], a1[1] - a0[1]
     dbx, dby = b1[0] - b0[0], b1[1] - b0[1]
     denom = dax * dby - day * dbx
     if abs(denom) < 1e-12 * max(math.hypot(dax, day) * math.hypot(dbx, dby), 1e-300):
-        return np.zeros(2), False
+        return 0.0, 0.0, False
     t = ((b0[0] - a0[0]) * dby - (b0[1] - a0[1]) * dbx) / denom
-    return np.array([a0[0] + t * dax, a0[1] + t * day]), True
+    return a0[0] + t * dax, a0[1] + t * day, True
 
 
 @njit(cache=True)
@@ -112,12 +113,12 @@ def _fix_short_edge(pts, i, need, closed):  # pragma: no cover - compiled
     j = (i + 1) % n
     has_neighbours = (closed and n >= 4) or (not closed and i >= 1 and j <= n - 2)
     if has_neighbours:
-        meet, found = _meeting_point(pts[(i - 1) % n], pts[i], pts[j], pts[(j + 1) % n])
+        x, y, found = _meeting_point(pts[(i - 1) % n], pts[i], pts[j], pts[(j + 1) % n])
         span = math.hypot(pts[j, 0] - pts[i, 0], pts[j, 1] - pts[i, 1])
         mx, my = (pts[i, 0] + pts[j, 0]) / 2, (pts[i, 1] + pts[j, 1]) / 2
-        if found and math.hypot(meet[0] - mx, meet[1] - my) <= 2 * span:
+        if found and math.hypot(x - mx, y - my) <= 2 * span:
             out = pts.copy()
-            out[i] = meet
+            out[i, 0], out[i, 1] = x, y
             return _delete(out, j)
     drop = j if need[j] >= need[i] else i
     if not closed and (drop == 0 or drop == n - 1):
@@ -126,7 +127,7 @@ def _fix_short_edge(pts, i, need, closed):  # pragma: no cover - compiled
         if n > 2:
             return _delete(pts, 1)
         out = np.empty((2, 2))
-        out[0], out[1] = pts[0], pts[-1]
+        out[0, 0], out[0, 1], out[1, 0], out[1, 1] = pts[0, 0], pts[0, 1], pts[-1, 0], pts[-1, 1]
         return out
     return _delete(pts, drop)
 
@@ -144,7 +145,9 @@ def _drivable_corners(points, radius_m, closed):  # pragma: no cover - compiled
     while len(pts) >= (3 if closed else 2):
         n = len(pts)
         turn = _turn_angles(pts, closed)
-        need = radius_m * np.tan(np.abs(turn) / 2)
+        need = np.empty(n)
+        for i in range(n):
+            need[i] = radius_m * math.tan(abs(turn[i]) / 2)
         m = n if closed else n - 1
         best, best_len = -1, np.inf
         for i in range(m):
@@ -173,10 +176,12 @@ def _fillet(points, radius_m, closed):  # pragma: no cover - compiled
                 first, longest = i, length
         ring = np.empty((n + 2, 2))
         for k in range(n):
-            ring[k + 1] = pts[(first + 1 + k) % n]
-        ring[0] = (pts[first] + pts[(first + 1) % n]) / 2
-        ring[n + 1] = ring[0]
-        ring[n] = pts[first]
+            src = (first + 1 + k) % n
+            ring[k + 1, 0], ring[k + 1, 1] = pts[src, 0], pts[src, 1]
+        nxt = (first + 1) % n
+        for c in range(2):
+            ring[0, c] = (pts[first, c] + pts[nxt, c]) / 2
+            ring[n + 1, c] = ring[0, c]
         pts = ring
     n = len(pts)
     if n < 2:
