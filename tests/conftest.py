@@ -44,9 +44,10 @@ def sitl_record(name: str) -> Path:
 
 @pytest.fixture(scope="session", autouse=True)
 def _compiled_solver() -> None:
-    """Compile the native solver's kernels once, before any test: a solve's time limit counts
-    compiling (about 20 s on a fresh machine), and tests bound their solves by iterations, so
-    that the first test to solve is not cut short by a compile the others do not pay."""
+    """Compile the native solver's kernels once per test process, before any test: a solve's
+    time limit counts compiling (about 30 s on a fresh machine), and tests bound their solves by
+    iterations, so that the first test to solve is not cut short by a compile the others do not
+    pay. With ``-n 2`` both processes compile at once (numba writes its cache atomically)."""
     from mission_planner.coverage.solvers.native import warm_up
 
     warm_up()
