@@ -94,7 +94,22 @@ def _add_plan_command(sub: argparse._SubParsersAction) -> None:
         help="plan a Dubins coverage path over a lake outline (GeoJSON)",
         description="GeoJSON lake in; path.geojson, plan.json and plan.png out.",
     )
-    p.add_argument("lake", help="GeoJSON file: Polygon/MultiPolygon/Feature(Collection), lon/lat")
+    p.add_argument(
+        "lake",
+        help="the lake outline: GeoJSON (Polygon/MultiPolygon/Feature(Collection), lon/lat or a "
+        "crs member), or with the gis extra a Shapefile (.shp or .zip), GeoPackage, KML/KMZ or "
+        "FlatGeobuf in any CRS",
+    )
+    p.add_argument(
+        "--layer", default=None, metavar="NAME", help="the layer of a GIS file (default: all)"
+    )
+    p.add_argument(
+        "--feature",
+        default=None,
+        metavar="NAME|INDEX",
+        help="plan one water body of a file with many: its index (0 first) or the value of one "
+        "of its properties, e.g. a lakes layer's GNIS_NAME (default: every feature)",
+    )
     p.add_argument("--swath-width", type=float, required=True, help="sensor swath width, m")
     p.add_argument("--turn-radius", type=float, required=True, help="minimum turning radius, m")
     p.add_argument("--out", default="out", help="output directory (default: out)")
@@ -266,6 +281,7 @@ class StageReporter:
 
 def _run_plan(args: argparse.Namespace) -> int:
     from mission_planner.fileio import OutputSet
+    from mission_planner.geo import load_area
     from mission_planner.missions import plan_missions
     from mission_planner.output import path_feature_collection, plan_to_json, plot_plan
     from mission_planner.planner import plan
@@ -284,9 +300,10 @@ def _run_plan(args: argparse.Namespace) -> int:
     start = args.start if args.start is not None or not args.launches else args.launches[0]
 
     progress = None if args.quiet else StageReporter()
+    lake = load_area(args.lake, layer=args.layer, feature=args.feature)
 
     result = plan(
-        args.lake,
+        lake,
         swath_width=args.swath_width,
         turn_radius=args.turn_radius,
         angle_deg=None if args.angle is None else compass_to_ccw_east_deg(args.angle),
@@ -382,9 +399,10 @@ def _launches(args: argparse.Namespace) -> tuple[tuple[float, float], ...] | Non
     """The --launch sites, then those of --launches FILE, in order; None if neither."""
     sites = list(args.launch or [])
     if args.launches is not None:
-        from mission_planner.geo import load_geojson, parse_lonlat_points
+        from mission_planner.geo import load_lonlat, parse_lonlat_points
+        from mission_planner.geo.gis_in import POINTS
 
-        sites += parse_lonlat_points(load_geojson(args.launches))
+        sites += parse_lonlat_points(load_lonlat(args.launches, kinds=POINTS))
     return tuple(sites) or None
 
 

@@ -20,14 +20,14 @@ from mission_planner.boat.transits import CHECK_SPACING_M
 from mission_planner.boat.water import Water, make_water
 from mission_planner.coverage.types import Pass, Path
 from mission_planner.errors import InfeasiblePlan
-from mission_planner.geo import Area, load_geojson, parse_lonlat_polygons
+from mission_planner.geo import Area, load_lonlat, parse_lonlat_polygons
 
 __all__ = ["fenced_water", "load_fence"]
 
 
 def load_fence(source: str | FilePath | dict[str, Any], area: Area) -> MultiPolygon:
-    """The fence (lon/lat GeoJSON, validated like a lake) in the lake's metres."""
-    lonlat = parse_lonlat_polygons(load_geojson(source))
+    """The fence (GeoJSON or a GIS file, validated like a lake) in the lake's metres."""
+    lonlat = parse_lonlat_polygons(load_lonlat(source))
 
     def project(xy: np.ndarray) -> np.ndarray:
         return np.column_stack(area.from_lonlat_xy(xy[:, 0], xy[:, 1]))

@@ -13,7 +13,8 @@ from pyproj import CRS, Transformer
 from shapely.geometry import MultiPolygon, Polygon
 from shapely.geometry.base import BaseGeometry
 
-from mission_planner.geo.geojson_in import load_geojson, parse_lonlat_polygons
+from mission_planner.geo.geojson_in import parse_lonlat_polygons
+from mission_planner.geo.sources import load_lonlat
 
 __all__ = ["Area", "load_area", "utm_epsg_for"]
 
@@ -92,9 +93,17 @@ class Area:
         return _as_multipolygon(grown)
 
 
-def load_area(source: str | FilePath | dict[str, Any]) -> Area:
-    """Read, validate and project a lake outline (file path, GeoJSON text or dict)."""
-    return Area.from_lonlat(parse_lonlat_polygons(load_geojson(source)))
+def load_area(
+    source: str | FilePath | dict[str, Any],
+    *,
+    layer: str | None = None,
+    feature: str | None = None,
+) -> Area:
+    """Read, validate and project a lake outline: a GeoJSON file, text or dict, or any GIS file
+    GDAL reads (``layer`` and ``feature`` pick one water body, see ``geo.sources``)."""
+    return Area.from_lonlat(
+        parse_lonlat_polygons(load_lonlat(source, layer=layer, feature=feature))
+    )
 
 
 def _as_multipolygon(geometry: BaseGeometry) -> MultiPolygon:

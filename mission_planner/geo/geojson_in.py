@@ -13,7 +13,13 @@ from shapely.geometry import MultiPolygon, Polygon
 
 from mission_planner.errors import InvalidGeometry
 
-__all__ = ["load_geojson", "parse_lonlat_points", "parse_lonlat_polygons"]
+__all__ = [
+    "load_geojson",
+    "parse_lonlat_points",
+    "parse_lonlat_polygons",
+    "reprojected_to_lonlat",
+    "select_feature",
+]
 
 _POLYGON_TYPES = ("Polygon", "MultiPolygon")
 
@@ -41,6 +47,75 @@ def load_geojson(source: str | FilePath | dict[str, Any]) -> dict[str, Any]:
     return data
 
 
+def reprojected_to_lonlat(data: dict[str, Any]) -> dict[str, Any]:
+    """``data`` in lon/lat: as it is without a ``crs`` member (RFC 7946) or with one naming
+    WGS84 lon/lat; else a copy with every well-formed position reprojected from that CRS
+    (GeoJSON 2008's ``{"type": "name", "properties": {"name": "EPSG:32617"}}``). Malformed
+    positions are left for the validation to name."""
+    member = data.get("crs")
+    if member is None:
+        return data
+    name = member.get("properties", {}).get("name") if isinstance(member, dict) else None
+    if not isinstance(name, str):
+        raise InvalidGeometry(f"crs member {member!r} has no properties.name naming the CRS")
+    from pyproj import CRS, Transformer
+    from pyproj.exceptions import CRSError
+
+    try:
+        crs = CRS.from_user_input(name)
+    except CRSError:
+        raise InvalidGeometry(f"crs member names {name!r}, which is not a known CRS") from None
+    if crs.to_epsg() == 4326 or name.upper().endswith("CRS84"):
+        return {k: v for k, v in data.items() if k != "crs"}
+    to_lonlat = Transformer.from_crs(crs, CRS.from_epsg(4326), always_xy=True)
+
+    def convert(node: Any) -> Any:
+        if _is_xy(node):
+            lon, lat = to_lonlat.transform(float(node[0]), float(node[1]))
+            return [lon, lat]
+        if isinstance(node, list):
+            return [convert(n) for n in node]
+        if isinstance(node, dict):
+            return {
+                k: (convert(v) if k in ("coordinates", "geometry", "features") else v)
+                for k, v in node.items()
+            }
+        return node
+
+    return {k: convert(v) for k, v in data.items() if k != "crs"}
+
+
+def select_feature(data: dict[str, Any], feature: str) -> dict[str, Any]:
+    """The one feature of a FeatureCollection that ``feature`` names: its index (0 first) or
+    the value of any of its properties (a lakes layer's ``GNIS_NAME``, a KML ``Name``)."""
+    features = data.get("features") if data.get("type") == "FeatureCollection" else None
+    if not isinstance(features, list) or not features:
+        raise InvalidGeometry(f"--feature {feature!r}: the file holds no FeatureCollection")
+    if feature.strip().isdigit():
+        index = int(feature)
+        if index >= len(features):
+            raise InvalidGeometry(
+                f"--feature {index}: the file has {len(features)} features (0..{len(features) - 1})"
+            )
+        return {"type": "FeatureCollection", "features": [features[index]]}
+    matches = [
+        i
+        for i, f in enumerate(features)
+        if isinstance(f, dict)
+        and any(str(v) == feature for v in (f.get("properties") or {}).values() if v is not None)
+    ]
+    if len(matches) > 1:
+        raise InvalidGeometry(
+            f"--feature {feature!r} matches {len(matches)} features ({_listed(matches)}): "
+            "give its index instead"
+        )
+    if not matches:
+        raise InvalidGeometry(
+            f"--feature {feature!r}: no feature has a property of that value{_named_hint(features)}"
+        )
+    return {"type": "FeatureCollection", "features": [features[matches[0]]]}
+
+
 def parse_lonlat_polygons(data: dict[str, Any]) -> MultiPolygon:
     """All polygons of a GeoJSON object as one valid lon/lat MultiPolygon (holes = islands).
 
@@ -51,7 +126,7 @@ def parse_lonlat_polygons(data: dict[str, Any]) -> MultiPolygon:
     for where, geometry in _geometries(data):
         polygons.extend(_polygons_of(where, geometry))
     if not polygons:
-        raise InvalidGeometry("the GeoJSON holds no polygon: nothing to cover")
+        raise InvalidGeometry("the outline holds no polygon: nothing to cover")
     merged = shapely.union_all(polygons)
     parts = [merged] if isinstance(merged, Polygon) else list(getattr(merged, "geoms", []))
     parts = [p for p in parts if isinstance(p, Polygon) and p.area > 0]
@@ -181,6 +256,34 @@ def _position(where: str, p: Any) -> tuple[float, float]:
             hint = "longitude must be within [-180, 180] and latitude within [-90, 90]"
         raise InvalidGeometry(f"{where}: position [{lon}, {lat}] is out of range: {hint}")
     return lon, lat
+
+
+def _is_xy(node: Any) -> bool:
+    return (
+        isinstance(node, list)
+        and len(node) >= 2
+        and all(isinstance(v, int | float) and not isinstance(v, bool) for v in node[:2])
+    )
+
+
+def _listed(indices: list[int]) -> str:
+    shown = ", ".join(str(i) for i in indices[:10])
+    return shown + (", ..." if len(indices) > 10 else "")
+
+
+def _named_hint(features: list[Any]) -> str:
+    """' (names: ...)' from the features' name-like properties, for an error."""
+    names = []
+    for f in features:
+        props = f.get("properties") if isinstance(f, dict) else None
+        for key, value in (props or {}).items():
+            if "name" in str(key).lower() and isinstance(value, str) and value:
+                names.append(value)
+                break
+    if not names:
+        return ""
+    shown = ", ".join(repr(n) for n in names[:10])
+    return f" (names there: {shown}{', ...' if len(names) > 10 else ''})"
 
 
 def _describe_invalid(reason: str) -> str:
