@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 from mission_planner.blind.cli import add_blind_command
 from mission_planner.cli_link import add_link_commands, add_mission_options, mission_options
 from mission_planner.cli_resume import add_resume_command
+from mission_planner.cli_sensor import add_swath_options, resolve_swath
 from mission_planner.cli_simulate import add_simulate_command
 from mission_planner.coverage.solvers import SOLVERS
 from mission_planner.coverage.types import FINISHES
@@ -110,7 +111,7 @@ def _add_plan_command(sub: argparse._SubParsersAction) -> None:
         help="plan one water body of a file with many: its index (0 first) or the value of one "
         "of its properties, e.g. a lakes layer's GNIS_NAME (default: every feature)",
     )
-    p.add_argument("--swath-width", type=float, required=True, help="sensor swath width, m")
+    add_swath_options(p)
     p.add_argument("--turn-radius", type=float, required=True, help="minimum turning radius, m")
     p.add_argument("--out", default="out", help="output directory (default: out)")
     p.add_argument(
@@ -286,6 +287,7 @@ def _run_plan(args: argparse.Namespace) -> int:
     from mission_planner.output import path_feature_collection, plan_to_json, plot_plan
     from mission_planner.planner import plan
 
+    derived = resolve_swath(args)  # before the mission options: a camera sets the trigger
     _check_end_action(args)
     args.launches = _launches(args)
     options = mission_options(args)
@@ -299,6 +301,8 @@ def _run_plan(args: argparse.Namespace) -> int:
     outputs.check_free()  # refuse before minutes of work, not after
     start = args.start if args.start is not None or not args.launches else args.launches[0]
 
+    if derived is not None and not (args.quiet or args.json):
+        print(derived, flush=True)
     progress = None if args.quiet else StageReporter()
     lake = load_area(args.lake, layer=args.layer, feature=args.feature)
 
