@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import shapely
-from shapely.geometry import MultiLineString, MultiPolygon, Polygon
+from shapely.geometry import LineString, MultiLineString, MultiPolygon, Polygon
 
 from mission_planner.coverage.types import Pass
 from mission_planner.coverage.verify import lines_covered, pass_lines
@@ -121,9 +121,22 @@ def coverage_legs(
     to the arc tolerance from it). One leg may run along two passes that meet in line (the
     builder merges them); a transit between two passes in line does not count.
     """
-    if len(track_xy) < 2 or not passes:
+    if not passes:
         return []
-    tree = shapely.STRtree(np.array(pass_lines(passes), dtype=object))
+    return _legs_along(track_xy, _pass_tree(pass_lines(passes)), tol_m, slack_m)
+
+
+def _pass_tree(lines: Sequence[LineString]) -> shapely.STRtree:
+    return shapely.STRtree(np.array(lines, dtype=object))
+
+
+def _legs_along(
+    track_xy: np.ndarray, tree: shapely.STRtree, tol_m: float, slack_m: float
+) -> list[np.ndarray]:
+    """:func:`coverage_legs` against the passes' lines in ``tree`` (built once for a
+    campaign's sorties: rebuilding them per sortie was 0.9 s each on Lake Murray)."""
+    if len(track_xy) < 2:
+        return []
     a, b = track_xy[:-1], track_xy[1:]
     f = np.linspace(0.0, 1.0, _LEG_SAMPLES)
     samples = a[:, None, :] + f[None, :, None] * (b - a)[:, None, :]  # (legs, k, 2)
@@ -150,12 +163,15 @@ def share_coverage(
     ``slack_m`` (the arc tolerance) narrows the share by that much on each side: a curved
     pass is flown as chords up to that far from it, and may miss its outermost rim.
     """
+    drawn = pass_lines(passes)
+    tree = _pass_tree(drawn) if drawn else None
     legs = [
         leg
         for m in missions
-        for leg in coverage_legs(mission_track_xy(m, from_lonlat), passes, LEG_TOLERANCE_M, slack_m)
+        if tree is not None
+        for leg in _legs_along(mission_track_xy(m, from_lonlat), tree, LEG_TOLERANCE_M, slack_m)
     ]
-    lines = MultiLineString(pass_lines(passes))
+    lines = MultiLineString(drawn)
     share = shapely.intersection(
         lake, lines_covered(lines, max(swath_width_m - 2.0 * slack_m, 0.0))
     )
