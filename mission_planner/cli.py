@@ -93,7 +93,8 @@ def _add_plan_command(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "plan",
         help="plan a Dubins coverage path over a lake outline (GeoJSON)",
-        description="GeoJSON lake in; path.geojson, plan.json and plan.png out.",
+        description="lake outline in; path.geojson, plan.json, plan.png, plan.html (a map) and "
+        "the missions out.",
     )
     p.add_argument(
         "lake",
@@ -284,7 +285,7 @@ def _run_plan(args: argparse.Namespace) -> int:
     from mission_planner.fileio import OutputSet
     from mission_planner.geo import load_area
     from mission_planner.missions import plan_missions
-    from mission_planner.output import path_feature_collection, plan_to_json, plot_plan
+    from mission_planner.output import path_feature_collection, plan_html, plan_to_json, plot_plan
     from mission_planner.planner import plan
 
     derived = resolve_swath(args)  # before the mission options: a camera sets the trigger
@@ -296,7 +297,7 @@ def _run_plan(args: argparse.Namespace) -> int:
     outputs = OutputSet(args.out, overwrite=args.overwrite)
     single = args.vehicles == 1 and args.single_mission
     first = ["mission" + suffix for suffix in MISSION_SUFFIXES] if single else []
-    for name in ("path.geojson", "plan.json", "plan.png", *first):
+    for name in ("path.geojson", "plan.json", "plan.png", "plan.html", *first):
         outputs.add(name, b"")
     outputs.check_free()  # refuse before minutes of work, not after
     start = args.start if args.start is not None or not args.launches else args.launches[0]
@@ -335,6 +336,14 @@ def _run_plan(args: argparse.Namespace) -> int:
     outputs.add("path.geojson", json.dumps(path_feature_collection(result.paths, result.area)))
     outputs.add("plan.json", plan_to_json(result))
     outputs.add("plan.png", plot_plan(result, campaign=produced.campaign, net=net))
+    page = plan_html(
+        result,
+        produced.missions,
+        campaign=produced.campaign,
+        net=net,
+        summary_text=format_summary(result.summary),
+    )
+    outputs.add("plan.html", page)
     for planned in produced.missions:
         fenced = None if net is None else net.for_stem(planned.stem)
         fence, rally = (None, ()) if fenced is None else (fenced.fence, fenced.rally)

@@ -61,7 +61,7 @@ def test_plan_writes_every_output(tmp_path, capsys):
         else ["fence.waypoints", "rally.waypoints"]
     )
     assert n >= 2 and sorted(p.name for p in out.iterdir()) == sorted(
-        ["path.geojson", "plan.json", "plan.png", "fence.param", *nets, *missions]
+        ["path.geojson", "plan.json", "plan.png", "plan.html", "fence.param", *nets, *missions]
     )
     assert "geofence" in table and "rally points" in table
     assert [f for s in campaign["sorties"] for f in s["files"]] == missions
