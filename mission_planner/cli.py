@@ -12,6 +12,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 from mission_planner.blind.cli import add_blind_command
+from mission_planner.cli_batch import add_batch_command
 from mission_planner.cli_link import add_link_commands, add_mission_options, mission_options
 from mission_planner.cli_resume import add_resume_command
 from mission_planner.cli_sensor import add_swath_options, resolve_swath
@@ -741,6 +742,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_blind_command(sub)
     add_simulate_command(sub)
     add_resume_command(sub)
+    add_batch_command(sub)
     return parser
 
 
