@@ -7,13 +7,13 @@ import dataclasses
 import fnmatch
 import json
 import sys
-import time
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 from mission_planner.blind.cli import add_blind_command
 from mission_planner.cli_batch import add_batch_command
 from mission_planner.cli_link import add_link_commands, add_mission_options, mission_options
+from mission_planner.cli_progress import StageReporter
 from mission_planner.cli_resume import add_resume_command
 from mission_planner.cli_sensor import add_swath_options, resolve_swath
 from mission_planner.cli_simulate import add_simulate_command
@@ -267,21 +267,6 @@ def _add_geofence_options(p: argparse.ArgumentParser) -> None:
     )
 
 
-class StageReporter:
-    """Progress on stderr: one line per finished stage, the solver's share at most once a second."""
-
-    def __init__(self) -> None:
-        self._last = 0.0
-
-    def __call__(self, stage: str, fraction: float) -> None:
-        now = time.monotonic()
-        if fraction >= 1.0:
-            print(f"  {stage:<10} done", file=sys.stderr, flush=True)
-        elif now - self._last >= 1.0:
-            self._last = now
-            print(f"  {stage:<10} {100 * fraction:3.0f} %", file=sys.stderr, flush=True)
-
-
 def _run_plan(args: argparse.Namespace) -> int:
     from mission_planner.fileio import OutputSet
     from mission_planner.geo import load_area
@@ -330,7 +315,11 @@ def _run_plan(args: argparse.Namespace) -> int:
         fence=args.fence,
         finish=args.finish,
     )
+    if progress is not None:
+        progress("missions", 0.0)  # the sorties, their checks and the fence: minutes on a reservoir
     produced = plan_missions(result, options)  # checked: refuses before writing
+    if progress is not None:
+        progress("missions", 1.0)
     net = produced.net
     summary = produced.summary
     result = dataclasses.replace(result, summary=summary)

@@ -34,7 +34,7 @@ LAYERS: tuple[frozenset[str], ...] = tuple(
         {"flown"},
         {"sim"},
         {"blind"},
-        {"cli_link", "cli_simulate", "cli_resume", "cli_sensor", "cli_batch"},
+        {"cli_link", "cli_simulate", "cli_resume", "cli_sensor", "cli_batch", "cli_progress"},
         {"cli"},
         {"testing"},
         {"__init__"},  # the package's lazy front door re-exports from anywhere
