@@ -2,7 +2,8 @@
 the clearance from every mission's track to its fence (an independent check), water given up.
 
     python bench/fence.py [--lakes sample_lake,lake_monticello_sc,...] [--time-limit S]
-                          [--swath 60] [--endurance 4] [--sites 1] [--name fence]
+                          [--swath 60] [--endurance 4] [--sites 1] [--timeout 1800]
+                          [--name fence]
 
 Per lake, one boat plan at --swath (60 m), 8 m turn radius, 5 m shore margin (fresh process),
 its missions (sorties) without a fence, then with the fence at 2.5 m fence margin within
@@ -114,10 +115,19 @@ def main() -> None:
     ap.add_argument("--endurance", type=float, default=4.0)
     ap.add_argument("--name", default="fence")
     ap.add_argument("--sites", type=int, default=1, help="k-means launch sites (1: the start)")
+    ap.add_argument("--timeout", type=float, default=1800, help="seconds per lake")
     args = ap.parse_args()
     rows = []
     for lake in args.lakes.split(","):
-        row = in_fresh_process(_one, lake, args.time_limit, args.swath, args.endurance, args.sites)
+        row = in_fresh_process(
+            _one,
+            lake,
+            args.time_limit,
+            args.swath,
+            args.endurance,
+            args.sites,
+            timeout_s=args.timeout,
+        )
         row.setdefault("lake", lake)
         print(row, flush=True)
         rows.append(row)
