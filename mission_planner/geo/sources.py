@@ -34,9 +34,17 @@ def load_lonlat(
 
 
 def _is_gis_file(source: str | FilePath | dict[str, Any]) -> bool:
+    """Whether GDAL reads ``source``: not GeoJSON by its suffix or, whatever its name, by its
+    first character (a JSON object)."""
     if isinstance(source, dict):
         return False
     text = str(source)
     if text.lstrip().startswith("{"):
         return False
-    return FilePath(text).suffix.lower() not in GEOJSON_SUFFIXES
+    path = FilePath(text)
+    if path.suffix.lower() in GEOJSON_SUFFIXES:
+        return False
+    if path.is_file():
+        with path.open("rb") as f:
+            return not f.read(64).lstrip().startswith(b"{")
+    return True
