@@ -151,16 +151,18 @@ for (const t of data.tracks) {
   }
 }
 tracks.addTo(map);
-const net = L.layerGroup();
+const fences = L.layerGroup();
 for (const f of data.fences) {
   L.geoJSON(f, {style: {color: "#000", weight: 1, fill: false,
-    dashArray: f.properties.inclusion ? null : "3 3"}}).addTo(net);
+    dashArray: f.properties.inclusion ? null : "3 3"}}).addTo(fences);
 }
+if (data.fences.length <= 3) fences.addTo(map);  // one fence per sortie: off until asked for
+const rally = L.layerGroup();
 for (const p of data.rally) {
   L.circleMarker(p, {radius: 4, color: "#6a4c93", weight: 1, fillOpacity: 0.8})
-    .bindTooltip("rally point").addTo(net);
+    .bindTooltip("rally point").addTo(rally);
 }
-net.addTo(map);
+rally.addTo(map);
 const sites = L.layerGroup();
 for (const s of data.sites) {
   L.circleMarker(s.latlon, {radius: 7, color: "#e63946", weight: 2, fillOpacity: 0.9})
@@ -168,7 +170,8 @@ for (const s of data.sites) {
 }
 sites.addTo(map);
 L.control.layers(null, {
-  "lake": lake, "passes": passes, "missions": tracks, "fence and rally": net, "launch sites": sites,
+  "lake": lake, "passes": passes, "missions": tracks, "fences": fences, "rally points": rally,
+  "launch sites": sites,
 }, {collapsed: false}).addTo(map);
 L.control.scale({metric: true, imperial: false}).addTo(map);
 map.fitBounds(lake.getBounds(), {padding: [20, 20]});
