@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import fnmatch
 import json
@@ -34,7 +35,10 @@ from mission_planner.summary import (
 
 if TYPE_CHECKING:
     from mission_planner.fileio import OutputSet
+    from mission_planner.geo import Area
     from mission_planner.geofence import SafetyNet
+    from mission_planner.missions import MissionOptions, PlannedMissions
+    from mission_planner.planner import Plan
 
 __all__ = ["build_parser", "main"]
 
@@ -270,9 +274,7 @@ def _add_geofence_options(p: argparse.ArgumentParser) -> None:
 def _run_plan(args: argparse.Namespace) -> int:
     from mission_planner.fileio import OutputSet
     from mission_planner.geo import load_area
-    from mission_planner.missions import plan_missions
     from mission_planner.output import path_feature_collection, plan_html, plan_to_json, plot_plan
-    from mission_planner.planner import plan
 
     derived = resolve_swath(args)  # before the mission options: a camera sets the trigger
     _check_end_action(args)
@@ -292,34 +294,8 @@ def _run_plan(args: argparse.Namespace) -> int:
         print(derived, flush=True)
     progress = None if args.quiet else StageReporter()
     lake = load_area(args.lake, layer=args.layer, feature=args.feature)
-
-    result = plan(
-        lake,
-        swath_width=args.swath_width,
-        turn_radius=args.turn_radius,
-        angle_deg=None if args.angle is None else compass_to_ccw_east_deg(args.angle),
-        start_lonlat=start,
-        solver=args.solver,
-        graph=args.graph,
-        time_limit_s=args.time_limit,
-        seed=args.seed,
-        iterations=args.iterations,
-        speed_m_s=args.speed,
-        vehicles=args.vehicles,
-        clustering=args.clustering,
-        coverage_target=args.coverage_target,
-        stagger_s=args.stagger_s,
-        progress=progress,
-        vehicle=args.vehicle,
-        shore_margin_m=args.shore_margin,
-        fence=args.fence,
-        finish=args.finish,
-    )
-    if progress is not None:
-        progress("missions", 0.0)  # the sorties, their checks and the fence: minutes on a reservoir
-    produced = plan_missions(result, options)  # checked: refuses before writing
-    if progress is not None:
-        progress("missions", 1.0)
+    with progress.compile_notice() if progress is not None else contextlib.nullcontext():
+        result, produced = _plan_and_missions(args, lake, start, progress, options)
     net = produced.net
     summary = produced.summary
     result = dataclasses.replace(result, summary=summary)
@@ -352,6 +328,47 @@ def _run_plan(args: argparse.Namespace) -> int:
         if removed:
             print(f"removed {len(removed)} mission files of an earlier run: {removed[0]} ...")
     return 0
+
+
+def _plan_and_missions(
+    args: argparse.Namespace,
+    lake: Area,
+    start: tuple[float, float] | None,
+    progress: StageReporter | None,
+    options: MissionOptions,
+) -> tuple[Plan, PlannedMissions]:
+    """The plan and its checked missions (which refuse before anything is written)."""
+    from mission_planner.missions import plan_missions
+    from mission_planner.planner import plan
+
+    result = plan(
+        lake,
+        swath_width=args.swath_width,
+        turn_radius=args.turn_radius,
+        angle_deg=None if args.angle is None else compass_to_ccw_east_deg(args.angle),
+        start_lonlat=start,
+        solver=args.solver,
+        graph=args.graph,
+        time_limit_s=args.time_limit,
+        seed=args.seed,
+        iterations=args.iterations,
+        speed_m_s=args.speed,
+        vehicles=args.vehicles,
+        clustering=args.clustering,
+        coverage_target=args.coverage_target,
+        stagger_s=args.stagger_s,
+        progress=progress,
+        vehicle=args.vehicle,
+        shore_margin_m=args.shore_margin,
+        fence=args.fence,
+        finish=args.finish,
+    )
+    if progress is not None:
+        progress("missions", 0.0)  # the sorties, their checks and the fence: minutes on a reservoir
+    produced = plan_missions(result, options)
+    if progress is not None:
+        progress("missions", 1.0)
+    return result, produced
 
 
 def _add_net_files(outputs: OutputSet, net: SafetyNet, vehicle: str) -> None:

@@ -1,12 +1,15 @@
 """``plan``'s progress on stderr: one live line per stage on a terminal, one line per stage in
 a log, with the stage's time; a stage whose share starts again (a lazy round re-solving, the
-next part of a fleet) is numbered rather than shown running backwards."""
+next part of a fleet) is numbered rather than shown running backwards; and, once, that numba
+is compiling its kernels when it is (a first run: its stages are a minute or two slower)."""
 
 from __future__ import annotations
 
+import contextlib
 import sys
 import time
-from typing import TextIO
+from collections.abc import Iterator
+from typing import Any, TextIO
 
 __all__ = ["StageReporter"]
 
@@ -41,6 +44,36 @@ class StageReporter:
             self._last = now
             part = f" (round {self._round})" if self._round > 1 else ""
             self._write(f"  {stage:<12} {100 * fraction:3.0f} %{part}, {now - self._start:.0f} s")
+
+    @contextlib.contextmanager
+    def compile_notice(self) -> Iterator[None]:
+        """Say once, while this context is open, that numba has started compiling (numba's
+        event API: ``numba:compile`` fires on a compile, not on a load from the cache)."""
+        from numba.core import event
+
+        reporter = self
+
+        class SayOnce(event.Listener):
+            said = False
+
+            def on_start(self, _event: Any) -> None:
+                if not self.said:
+                    self.said = True
+                    reporter._write(
+                        "  (first run: numba is compiling its kernels into __pycache__, about "
+                        "1.5 min once; later runs load them)",
+                        end=True,
+                    )
+
+            def on_end(self, _event: Any) -> None:
+                pass
+
+        listener = SayOnce()
+        event.register("numba:compile", listener)
+        try:
+            yield
+        finally:
+            event.unregister("numba:compile", listener)
 
     def _write(self, text: str, *, end: bool = False) -> None:
         if self.live:

@@ -42,3 +42,18 @@ def test_a_terminal_gets_one_live_line_per_stage(monkeypatch):
     text = tty.getvalue()
     assert text.count("\n") == 2  # geo done, solve done: the updates overwrite in place
     assert "\r\033[K" in text and "(round 2)" in text
+
+
+def test_a_compile_is_said_once_and_a_cached_load_is_not():
+    import numba
+
+    log = io.StringIO()
+    reporter = StageReporter(log)
+    with reporter.compile_notice():
+        add = numba.njit(lambda x: x + 1)  # not cached: compiles
+        assert add(1) == 2 and add(1.5) == 2.5  # two compiles, one notice
+    assert log.getvalue().count("numba is compiling its kernels") == 1
+    quiet = io.StringIO()
+    with StageReporter(quiet).compile_notice():
+        assert add(2) == 3  # compiled already: nothing to say
+    assert quiet.getvalue() == ""

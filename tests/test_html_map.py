@@ -47,6 +47,7 @@ def test_it_draws_every_mission_as_written_and_the_safety_net(boat_run):
     sorties = plan["summary"]["campaign"]["sorties"]
     assert len(data["tracks"]) == len(sorties) > 1
     for track, sortie in zip(data["tracks"], sorties, strict=True):
+        assert f"{track['name']}.waypoints" in sortie["files"]  # in the campaign's order
         written = read_mission(boat_run / f"{track['name']}.waypoints")
         expected = flown_positions(written.items)
         assert np.allclose(track["latlon"], expected, rtol=0, atol=1e-7)
