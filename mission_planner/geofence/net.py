@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import shapely
@@ -33,7 +33,12 @@ from mission_planner.coverage.verify import buffer_lines
 from mission_planner.errors import InfeasiblePlan, InvalidOption
 from mission_planner.geofence.params import fence_parameters
 from mission_planner.geofence.rally import rally_points
-from mission_planner.geofence.zones import MetreZone, exclusion_zone, inclusion_zone
+from mission_planner.geofence.zones import (
+    INCLUSION_REACHES_M,
+    MetreZone,
+    exclusion_zone,
+    inclusion_zone,
+)
 from mission_planner.mission.check import mission_track_xy
 from mission_planner.mission.geofence import (
     MAX_POLYGON_VERTICES,
@@ -270,6 +275,11 @@ class _Shape:
     shore_margin_m: float
     fence_margin_m: float
     turn_radius_m: float
+    #: per part: its outline less the fence margin, and its islands plus it (a boat's; drawn
+    #: once, not for every fence tried: a campaign's re-cut tries hundreds on a reservoir)
+    _margins: dict[int, tuple[BaseGeometry, list[Polygon]]] = field(
+        default_factory=dict, compare=False, repr=False
+    )
 
     @classmethod
     def of(cls, result: object, options: FenceOptions) -> _Shape:
@@ -315,6 +325,14 @@ class _Shape:
             )
         return smallest
 
+    def _margin_of(self, k: int) -> tuple[BaseGeometry, list[Polygon]]:
+        if k not in self._margins:
+            part = self.parts[k]
+            water = _buffer(Polygon(part.exterior), -self.fence_margin_m)
+            islands = [_buffer(Polygon(r), self.fence_margin_m) for r in part.interiors]
+            self._margins[k] = (water, islands)
+        return self._margins[k]
+
     def _fence_at(
         self, lines: BaseGeometry, clearance: float, storage: int
     ) -> _Fitted | _Needs | None:
@@ -323,11 +341,16 @@ class _Shape:
         if inner is None:
             return None
         if self.boat:
-            part = max(self.parts, key=lambda p: p.intersection(inner).area)
-            outer = _buffer(Polygon(part.exterior), -self.fence_margin_m)
-            outer = max(shapely.get_parts(outer), key=lambda p: p.intersection(inner).area)
             band = self.shore_margin_m - self.fence_margin_m - clearance
-            islands = [_buffer(Polygon(r), self.fence_margin_m) for r in part.interiors]
+            near = _around(inner, band)
+            k = max(
+                range(len(self.parts)),
+                key=lambda i: shapely.intersection(self.parts[i], near).intersection(inner).area,
+            )
+            water, all_islands = self._margin_of(k)
+            outer = shapely.intersection(water, near)  # the fence's whole search lies in `near`
+            outer = max(shapely.get_parts(outer), key=lambda p: p.intersection(inner).area)
+            islands = [i for i in all_islands if i.intersects(near)]
         else:
             outer = _filled(_buffer(lines, 2 * clearance))
             band, islands = clearance, []
@@ -421,6 +444,17 @@ def _buffer(geom: BaseGeometry, distance_m: float) -> BaseGeometry:
     if geom.geom_type in ("LineString", "MultiLineString"):
         return buffer_lines(geom, stretched, _QUAD_SEGS)
     return geom.buffer(stretched, _QUAD_SEGS)
+
+
+def _around(inner: Polygon, band_m: float) -> Polygon:
+    """A box that holds everything :func:`inclusion_zone` draws or tests for ``inner``: its
+    chain lies within the farthest reach of ``inner``, the chords between chain points in
+    the chain's convex hull, and the erosion by half the band reads the water up to that much
+    beyond; a box (convex) round all that, with a metre to spare. Clipping the water to it
+    first changes none of those (a point's erosion depends on its half-band disc only)."""
+    reach = max(INCLUSION_REACHES_M) + band_m + 1.0
+    x0, y0, x1, y1 = inner.bounds
+    return shapely.box(x0 - reach, y0 - reach, x1 + reach, y1 + reach)
 
 
 def _filled(geom: BaseGeometry) -> Polygon | None:

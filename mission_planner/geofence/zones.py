@@ -20,14 +20,14 @@ from shapely.geometry.base import BaseGeometry
 
 from mission_planner.geofence.band import fewest_chords
 
-__all__ = ["MetreZone", "exclusion_zone", "inclusion_zone"]
+__all__ = ["INCLUSION_REACHES_M", "MetreZone", "exclusion_zone", "inclusion_zone"]
 
 #: Slack of the containment checks (metres): chords end on the band's own edges.
 _EPS_M = 1e-3
 _QUAD_SEGS = 4
 #: How far past the inner region the chain may run where the band is wide (metres): farther
 #: lets chords cut across open water, nearer follows the path. Both are tried.
-_REACHES_M = (100.0, 20.0)
+INCLUSION_REACHES_M = (100.0, 20.0)
 #: Where round the chain the greedy walk starts, as shares of its length.
 _STARTS = (0.0, 0.25, 0.5, 0.75)
 
@@ -66,7 +66,7 @@ def inclusion_zone(
         return None
     half = band_m / 2
     best: Polygon | None = None
-    for reach in _REACHES_M:
+    for reach in INCLUSION_REACHES_M:
         mid = shapely.intersection(outer.buffer(-half, _QUAD_SEGS), inner.buffer(reach, _QUAD_SEGS))
         near = shapely.intersection(inner.buffer(min(half, reach) / 2, _QUAD_SEGS), outer)
         chain_region = _largest(shapely.union(mid, near))
