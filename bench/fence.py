@@ -131,6 +131,10 @@ def main() -> None:
         row.setdefault("lake", lake)
         print(row, flush=True)
         rows.append(row)
+        _write(args.name, rows)  # after every lake: a long bench keeps what it measured
+
+
+def _write(name: str, rows: list[dict]) -> None:
     table = print_table(
         rows,
         [
@@ -161,7 +165,7 @@ def main() -> None:
             ("fence_s", "missions + fence s", ".1f"),
         ],
     )
-    write_results(args.name, rows, table)
+    write_results(name, rows, table)
 
 
 if __name__ == "__main__":
