@@ -2,7 +2,8 @@
 wall time of each and their ratio (what the second worker buys on this machine).
 
     python bench/batch.py [--lakes all] [--swaths 60,120] [--vehicle plane] [--radius 30]
-                          [--time-limit 10] [--workers 1,2] [--name batch]
+                          [--time-limit 10] [--workers 1,2] [--endurance H]
+                          [--name batch]
 
 Each batch writes into its own temporary folder; the table has one row per worker count
 (runs, ok, failed, wall s, runs per minute, speed-up against the first) and the per-run rows
@@ -27,6 +28,8 @@ def _batch(lakes: list[Path], args: argparse.Namespace, workers: int) -> tuple[d
     argv = [sys.executable, "-m", "mission_planner.cli", "batch", *map(str, lakes)]
     argv += ["--swath-width", args.swaths, "--turn-radius", str(args.radius)]
     argv += ["--vehicle", args.vehicle, "--time-limit", str(args.time_limit)]
+    if args.endurance is not None:
+        argv += ["--endurance", args.endurance]
     argv += ["--workers", str(workers), "--out", str(out)]
     t0 = time.perf_counter()
     done = subprocess.run(argv, capture_output=True, text=True)
@@ -55,6 +58,7 @@ def main() -> None:
     ap.add_argument("--radius", type=float, default=30.0)
     ap.add_argument("--time-limit", type=float, default=10.0)
     ap.add_argument("--workers", default="1,2")
+    ap.add_argument("--endurance", default=None, help="hours (a list runs each)")
     ap.add_argument("--name", default="batch")
     args = ap.parse_args()
     lakes = shared_lakes()
