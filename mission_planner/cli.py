@@ -302,12 +302,9 @@ def _run_plan(args: argparse.Namespace) -> int:
     outputs.add("path.geojson", json.dumps(path_feature_collection(result.paths, result.area)))
     outputs.add("plan.json", plan_to_json(result))
     outputs.add("plan.png", plot_plan(result, campaign=produced.campaign, net=net))
+    table = format_summary(result.summary)
     page = plan_html(
-        result,
-        produced.missions,
-        campaign=produced.campaign,
-        net=net,
-        summary_text=format_summary(result.summary),
+        result, produced.missions, campaign=produced.campaign, net=net, summary_text=table
     )
     outputs.add("plan.html", page)
     for planned in produced.missions:
@@ -323,7 +320,7 @@ def _run_plan(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(result.summary.to_dict(), indent=1))
     else:
-        print(format_summary(result.summary))
+        print(table)
         print(_wrote_text(written))
         if removed:
             print(f"removed {len(removed)} mission files of an earlier run: {removed[0]} ...")

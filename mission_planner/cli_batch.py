@@ -111,6 +111,12 @@ def _run_batch(args: argparse.Namespace) -> int:
     runs = _runs(args)
     out = Path(args.out)
     done = [r for r in runs if (out / r.name / "plan.json").is_file()]
+    alien = [r.name for r in runs if (out / r.name).exists() and r not in done]
+    if alien:
+        raise InvalidOption(
+            f"{out / alien[0]} is there but is no finished run of this batch: move it away "
+            "(a batch never writes over what it did not write)"
+        )
     if done and not args.resume:
         raise InvalidOption(
             f"{out} already holds {len(done)} of these runs (e.g. {done[0].name}): pass --resume "
@@ -237,8 +243,7 @@ def _plan_one(run: Run, out_root: str, extra: list[str], timeout_s: float | None
         lines = [line for line in done.stderr.strip().splitlines() if line.strip()]
         error = lines[-1] if lines else f"exit code {done.returncode}"
         return _row_of(run, final, "error", error.removeprefix("mission-planner: error: "), seconds)
-    shutil.rmtree(final, ignore_errors=True)  # a half-written earlier try, never a finished run
-    partial.rename(final)
+    partial.rename(final)  # the batch refused to start where `final` was there already
     return _row_of(run, final, "ok", "", seconds)
 
 

@@ -81,3 +81,14 @@ def test_bad_batch_options_exit_2(tmp_path, capsys):
     assert main(["batch", str(tmp_path / "none.geojson"), "--out", str(out)]) == 2
     assert "no such file" in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_a_folder_of_a_run_s_name_that_the_batch_did_not_write_is_refused(tmp_path, capsys):
+    out = tmp_path / "runs"
+    mine = out / "sample_lake_swath60_turn25_plane"
+    mine.mkdir(parents=True)
+    (mine / "notes.txt").write_text("mine")
+    argv = ["batch", str(SAMPLE), *SETTINGS, "--out", str(out), "--resume"]
+    assert main(argv) == 2
+    assert "no finished run of this batch" in capsys.readouterr().err
+    assert (mine / "notes.txt").read_text() == "mine"
