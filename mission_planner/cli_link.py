@@ -366,10 +366,11 @@ def _progress(args: argparse.Namespace, stream: TextIO) -> Callable[[str, int, i
     if getattr(args, "quiet", False):
         return None
     last: dict[str, int] = {}
+    live = bool(getattr(stream, "isatty", lambda: False)())  # a log gets the last count only
 
     def show(phase: str, done: int, total: int) -> None:
         step = max(1, total // 50)
-        if done == total or done - last.get(phase, -step) >= step:
+        if done == total or (live and done - last.get(phase, -step) >= step):
             last[phase] = done
             end = "\n" if done == total else ""
             print(f"\r{phase}: {done}/{total} items", end=end, file=stream, flush=True)
