@@ -66,7 +66,9 @@ class Run:
         for key, value in self.settings.items():
             if value is not None:
                 parts.append(
-                    f"{key.split('_')[0][:5]}{value:g}" if isinstance(value, float) else str(value)
+                    f"{key.split('_')[0][:5]}{_text(value)}"
+                    if isinstance(value, float)
+                    else _text(value)
                 )
         return "_".join(parts)
 
@@ -74,11 +76,18 @@ class Run:
         argv = ["plan", str(self.lake), "--out", str(out), "--quiet", "--json"]
         for key, value in self.settings.items():
             if value is not None:
-                argv += [
-                    f"--{key.replace('_', '-')}",
-                    f"{value:g}" if isinstance(value, float) else str(value),
-                ]
+                argv += [_flag(key), _text(value)]
         return argv + extra
+
+
+def _flag(key: str) -> str:
+    """The ``plan`` option of a setting's name: ``swath_width`` is ``--swath-width``."""
+    return "--" + key.replace("_", "-")
+
+
+def _text(value: Any) -> str:
+    """A setting's value as ``plan`` reads it and a run's folder name shows it (60, not 60.0)."""
+    return f"{value:g}" if isinstance(value, float) else str(value)
 
 
 def add_batch_command(sub: argparse._SubParsersAction) -> None:
@@ -91,7 +100,7 @@ def add_batch_command(sub: argparse._SubParsersAction) -> None:
     p.add_argument("lakes", nargs="+", help="lake outlines (any file `plan` reads)")
     p.add_argument("--out", required=True, help="folder of the runs (created)")
     for key in GRID_OPTIONS:
-        flag = "--" + key.replace("_", "-")
+        flag = _flag(key)
         p.add_argument(flag, default=None, metavar="V[,V...]", help=f"{flag} of `plan`, or a list")
     p.add_argument("--time-limit", type=float, default=None, help="each run's --time-limit, s")
     p.add_argument("--iterations", type=int, default=None, help="each run's --iterations")
@@ -178,9 +187,7 @@ def _values(key: str, kind: type, text: str | None) -> list[Any]:
     try:
         return [kind(v) for v in text.split(",") if v.strip()]
     except ValueError:
-        raise InvalidOption(
-            f"--{key.replace('_', '-')} {text!r}: expected comma-separated values"
-        ) from None
+        raise InvalidOption(f"{_flag(key)} {text!r}: expected comma-separated values") from None
 
 
 def _scalar_options(args: argparse.Namespace) -> list[str]:
@@ -188,7 +195,7 @@ def _scalar_options(args: argparse.Namespace) -> list[str]:
     for key in ("time_limit", "iterations", "seed"):
         value = getattr(args, key)
         if value is not None:
-            out += [f"--{key.replace('_', '-')}", str(value)]
+            out += [_flag(key), str(value)]
     return out
 
 

@@ -238,11 +238,7 @@ def _ring(where: str, ring: Any) -> list[tuple[float, float]]:
 
 
 def _position(where: str, p: Any) -> tuple[float, float]:
-    if (
-        not isinstance(p, list | tuple)
-        or len(p) < 2
-        or not all(isinstance(v, int | float) and not isinstance(v, bool) for v in p[:2])
-    ):
+    if not _is_xy(p):
         raise InvalidGeometry(f"{where}: position {p!r} is not [lon, lat]")
     lon, lat = float(p[0]), float(p[1])
     if not (math.isfinite(lon) and math.isfinite(lat)):
@@ -259,8 +255,9 @@ def _position(where: str, p: Any) -> tuple[float, float]:
 
 
 def _is_xy(node: Any) -> bool:
+    """Whether ``node`` is a position: two numbers (not booleans) first."""
     return (
-        isinstance(node, list)
+        isinstance(node, list | tuple)
         and len(node) >= 2
         and all(isinstance(v, int | float) and not isinstance(v, bool) for v in node[:2])
     )
