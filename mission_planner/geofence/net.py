@@ -343,9 +343,15 @@ class _Shape:
         if self.boat:
             band = self.shore_margin_m - self.fence_margin_m - clearance
             near = _around(inner, band)
-            k = max(
-                range(len(self.parts)),
-                key=lambda i: shapely.intersection(self.parts[i], near).intersection(inner).area,
+            k = (  # a lake of one part (most): no clipping of its whole outline per fence tried
+                0
+                if len(self.parts) == 1
+                else max(
+                    range(len(self.parts)),
+                    key=lambda i: (
+                        shapely.intersection(self.parts[i], near).intersection(inner).area
+                    ),
+                )
             )
             water, all_islands = self._margin_of(k)
             outer = shapely.intersection(water, near)  # the fence's whole search lies in `near`
