@@ -60,7 +60,7 @@ def run_case(
     area = load_area(SHARED_GEODATA / f"{lake}.geojson")
     sweep = choose_sweep_angle(area, swath, radius)
     outline = choose_outline(area, swath, radius, math.degrees(sweep))
-    passes = make_passes(decompose(outline, sweep), swath, sweep)
+    passes = make_passes(decompose(outline, sweep), swath)
     start = start_point(area, passes, None)
 
     t0 = time.perf_counter()

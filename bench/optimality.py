@@ -39,10 +39,10 @@ def instance(seed: int, max_passes: int = 30):
     poly = field(seed)
     angle = rng.uniform(0, math.pi)
     swath = 12.0
-    passes = make_passes(decompose(poly, angle), swath, angle)
+    passes = make_passes(decompose(poly, angle), swath)
     while len(passes) > max_passes:
         swath *= 1.15
-        passes = make_passes(decompose(poly, angle), swath, angle)
+        passes = make_passes(decompose(poly, angle), swath)
     radius = float(rng.choice([10.0, 15.0, 25.0]))
     return build_problem(passes, (0.0, -200.0), radius), len(passes), swath, radius
 

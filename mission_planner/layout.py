@@ -78,9 +78,9 @@ def layout_plane(area: Area, request: PlanRequest, sweep: float) -> Layout:
     w, r = request.swath_width, request.turn_radius
     outline = choose_outline(area, w, r, math.degrees(sweep))
     mono = decompose(outline, sweep)
-    passes = make_passes(mono, w, sweep)
+    passes = make_passes(mono, w)
     start = start_point(area, passes, request.start_lonlat)
-    return Layout(cells_as_polygons(mono, sweep), passes, start, outline)
+    return Layout(cells_as_polygons(mono), passes, start, outline)
 
 
 def layout_boat(area: Area, request: PlanRequest, sweep: float) -> Layout:
@@ -95,7 +95,7 @@ def layout_boat(area: Area, request: PlanRequest, sweep: float) -> Layout:
     launch_xy = launch if launch is not None else start_point(area, layout.passes, None)
     start = inside_point(water.routing, Point(launch_xy))
     return Layout(
-        cells_as_polygons(layout.cells, sweep),
+        cells_as_polygons(layout.cells),
         layout.passes,
         start,
         water.working,

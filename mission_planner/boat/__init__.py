@@ -73,7 +73,7 @@ def layout_boat(
     inner = inner.simplify(_SIMPLIFY_SWATHS * swath_width_m)
     parts = [g for g in shapely.get_parts(inner) if isinstance(g, Polygon) and g.area > 0]
     cells = decompose(MultiPolygon(parts), sweep_angle_rad) if parts else []
-    straight = make_passes(cells, swath_width_m, sweep_angle_rad) if cells else []
+    straight = make_passes(cells, swath_width_m) if cells else []
     shore = shoreline_passes(
         water.working, swath_width_m, turn_radius_m, rings, shore_margin_m, len(straight)
     )

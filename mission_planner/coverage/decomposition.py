@@ -29,13 +29,15 @@ class MonotoneCell:
     """A cell in the rotated frame: breakpoints ``x`` with the bottom and top boundary heights.
 
     Between consecutive breakpoints both boundaries are straight, so ``bottom`` and ``top`` at
-    the breakpoints describe the cell exactly.
+    the breakpoints describe the cell exactly. ``sweep_angle_rad`` is the pass direction of
+    its frame: cells of one lake may have different ones (:mod:`.regions`).
     """
 
     index: int
     x: np.ndarray
     bottom: np.ndarray
     top: np.ndarray
+    sweep_angle_rad: float
 
     @property
     def area(self) -> float:
@@ -64,7 +66,7 @@ def decompose(polygon: MultiPolygon | Polygon, sweep_angle_rad: float) -> list[M
     edges = _edges(rotated)
     xs = np.unique(np.concatenate([edges[:, 0], edges[:, 2]]))
     traps, trap_ptr = _slab_trapezoids(edges, xs)
-    return _chain_cells(xs, traps, trap_ptr)
+    return _chain_cells(xs, traps, trap_ptr, sweep_angle_rad)
 
 
 def _edges(geometry: MultiPolygon | Polygon) -> np.ndarray:
@@ -100,7 +102,9 @@ def _slab_trapezoids(edges: np.ndarray, xs: np.ndarray) -> tuple[np.ndarray, np.
     return slab_trapezoids(e, xs, slab_ptr.astype(np.int64), edge_ids[by_slab].astype(np.int64))
 
 
-def _chain_cells(xs: np.ndarray, traps: np.ndarray, trap_ptr: np.ndarray) -> list[MonotoneCell]:
+def _chain_cells(
+    xs: np.ndarray, traps: np.ndarray, trap_ptr: np.ndarray, sweep_angle_rad: float
+) -> list[MonotoneCell]:
     """Chain trapezoids across slab borders into cells, one trapezoid per slab per cell.
 
     Where the sweep splits or merges, plain boustrophedon starts new cells on every branch. A
@@ -129,16 +133,15 @@ def _chain_cells(xs: np.ndarray, traps: np.ndarray, trap_ptr: np.ndarray) -> lis
     bounds = np.searchsorted(np.repeat(owner, 2)[keep], np.arange(1, owner[-1] + 1))
     xs_, bottoms, tops = (np.split(a[keep], bounds) for a in (x, bottom, top))
     return [
-        MonotoneCell(index, cx, cb, ct)
+        MonotoneCell(index, cx, cb, ct, sweep_angle_rad)
         for index, (cx, cb, ct) in enumerate(zip(xs_, bottoms, tops, strict=True))
     ]
 
 
-def cells_as_polygons(cells: list[MonotoneCell], sweep_angle_rad: float) -> list[Cell]:
+def cells_as_polygons(cells: list[MonotoneCell]) -> list[Cell]:
     """Cells mapped back to the metric frame as shapely polygons."""
-    back = sweep_angle_rad - math.pi / 2
     out = []
     for c in cells:
         ring = shapely.get_coordinates(c.polygon().exterior)
-        out.append(Cell(c.index, Polygon(rotate_xy(ring, back))))
+        out.append(Cell(c.index, Polygon(rotate_xy(ring, c.sweep_angle_rad - math.pi / 2))))
     return out

@@ -46,18 +46,17 @@ def covering_spans(cells: list[MonotoneCell], swath_width_m: float) -> Spans:
     return Spans(*strip_spans(x, bottom, top, ptr, float(swath_width_m)))
 
 
-def make_passes(
-    cells: list[MonotoneCell], swath_width_m: float, sweep_angle_rad: float
-) -> list[Pass]:
-    """Passes of every cell, left to right, in the metric frame (see :func:`covering_spans`)."""
-    back = sweep_angle_rad - math.pi / 2
+def make_passes(cells: list[MonotoneCell], swath_width_m: float) -> list[Pass]:
+    """Passes of every cell, left to right, in the metric frame (see :func:`covering_spans`);
+    each cell's passes run along its own sweep direction."""
     spans = covering_spans(cells, swath_width_m)
-    ys = np.column_stack([spans.lo, spans.hi]).ravel()  # a, b of each strip in turn
-    ends = rotate_xy(np.column_stack([np.repeat(spans.xc, 2), ys]), back).tolist()
+    ys = np.column_stack([spans.lo, spans.hi])  # a, b of each strip
     passes: list[Pass] = []
     for c, cell in enumerate(cells):
         width = float(spans.strip_width[c])
-        for s in range(int(spans.ptr[c]), int(spans.ptr[c + 1])):
-            a, b = ends[2 * s], ends[2 * s + 1]
-            passes.append(Pass(len(passes), cell.index, tuple(a), tuple(b), width))
+        rows = slice(int(spans.ptr[c]), int(spans.ptr[c + 1]))
+        local = np.column_stack([np.repeat(spans.xc[rows], 2), ys[rows].ravel()])
+        ends = rotate_xy(local, cell.sweep_angle_rad - math.pi / 2).tolist()
+        for k in range(0, len(ends), 2):
+            passes.append(Pass(len(passes), cell.index, tuple(ends[k]), tuple(ends[k + 1]), width))
     return passes

@@ -14,7 +14,7 @@ from tests.conftest import GEODATA, shared_lake
 
 
 def _cells(poly: MultiPolygon, angle: float) -> list[Polygon]:
-    return [c.polygon for c in cells_as_polygons(decompose(poly, angle), angle)]
+    return [c.polygon for c in cells_as_polygons(decompose(poly, angle))]
 
 
 def test_convex_polygon_is_one_cell():

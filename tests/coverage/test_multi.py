@@ -317,7 +317,7 @@ def _hull(passes: list[Pass], ids) -> shapely.Geometry:
 
 def _sample_lake_passes(swath: float = 60.0, sweep: float = 0.3):
     area = load_area(GEODATA / "sample_lake.geojson")
-    passes = make_passes(decompose(area.simplified(swath / 10), sweep), swath, sweep)
+    passes = make_passes(decompose(area.simplified(swath / 10), sweep), swath)
     shore = shapely.get_coordinates(area.polygon.geoms[0].exterior)[0]
     return area, passes, (float(shore[0]), float(shore[1]))
 

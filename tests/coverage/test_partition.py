@@ -25,7 +25,7 @@ from tests.conftest import GEODATA
 def lake_passes():
     area = load_area(GEODATA / "sample_lake.geojson")
     angle = math.radians(80.0)
-    return make_passes(decompose(area.simplified(3.0), angle), 30.0, angle)
+    return make_passes(decompose(area.simplified(3.0), angle), 30.0)
 
 
 def test_parts_partition_the_passes(lake_passes):

@@ -24,7 +24,7 @@ def _covered(passes, swath):
 
 def test_rectangle_passes_are_even_and_exact():
     poly = MultiPolygon([box(0, 0, 100, 40)])
-    passes = make_passes(decompose(poly, math.pi / 2), 30.0, math.pi / 2)
+    passes = make_passes(decompose(poly, math.pi / 2), 30.0)
     assert len(passes) == 4
     assert all(p.width_m == pytest.approx(25.0) for p in passes)
     xs = sorted(p.a[0] for p in passes)
@@ -40,7 +40,7 @@ def test_rectangle_passes_are_even_and_exact():
 def test_segments_are_no_longer_than_needed():
     # shortening a pass by 1 m at either end must uncover part of its strip
     tri = MultiPolygon([Polygon([(0, 0), (60, 0), (30, 80)])])
-    passes = make_passes(decompose(tri, math.pi / 2), 20.0, math.pi / 2)
+    passes = make_passes(decompose(tri, math.pi / 2), 20.0)
     for p in passes:
         strip = box(p.a[0] - p.width_m / 2, -1, p.a[0] + p.width_m / 2, 81).intersection(tri)
         full = strip.difference(_covered([p], 20.0)).area
@@ -55,7 +55,7 @@ def test_sample_lake_fully_covered(swath):
     area = load_area(GEODATA / "sample_lake.geojson")
     outline = area.simplified(0.1 * swath)
     angle = math.radians(70.0)
-    passes = make_passes(decompose(outline, angle), swath, angle)
+    passes = make_passes(decompose(outline, angle), swath)
     assert all(p.width_m <= swath + 1e-9 for p in passes)
     missed = area.polygon.difference(_covered(passes, swath)).area
     assert missed / area.area_m2 < 1e-4
@@ -68,7 +68,7 @@ def test_every_shared_lake_is_covered(lake, swath):
     area = load_area(shared_lake(lake))
     outline = area.simplified(0.1 * swath)
     angle = math.radians(11.0)
-    passes = make_passes(decompose(outline, angle), swath, angle)
+    passes = make_passes(decompose(outline, angle), swath)
     covered = area.polygon.intersection(_covered(passes, swath)).area / area.area_m2
     assert covered >= 0.995
 

@@ -27,7 +27,7 @@ SWATH, RADIUS = 60.0, 25.0
 def sample():
     area = load_area(GEODATA / "sample_lake.geojson")
     sweep = 0.3
-    passes = make_passes(decompose(area.simplified(SWATH / 10), sweep), SWATH, sweep)
+    passes = make_passes(decompose(area.simplified(SWATH / 10), sweep), SWATH)
     return area, passes
 
 

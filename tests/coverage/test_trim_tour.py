@@ -30,7 +30,7 @@ def slanted():
     """A field whose top shore slants across the passes: their top ends make a staircase."""
     field = Polygon([(0, 0), (1500, 0), (1500, 900), (0, 300)])
     sweep = math.pi / 2
-    return field, make_passes(decompose(field, sweep), SWATH, sweep)
+    return field, make_passes(decompose(field, sweep), SWATH)
 
 
 def _first_round(field, passes, target=0.99):
