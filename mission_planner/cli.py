@@ -34,6 +34,8 @@ from mission_planner.summary import (
 )
 
 if TYPE_CHECKING:
+    from concurrent.futures import Executor
+
     from mission_planner.fileio import OutputSet
     from mission_planner.geo import Area
     from mission_planner.geofence import SafetyNet
@@ -188,6 +190,13 @@ def _add_plan_command(sub: argparse._SubParsersAction) -> None:
         help="how passes are shared out between vehicles (thesis 4.4; default route)",
     )
     p.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="tcp://HOST:PORT",
+        help="several vehicles: solve each vehicle's part on this Dask scheduler's workers "
+        "(default: this machine's processes; needs the extra [batch])",
+    )
+    p.add_argument(
         "--shore-margin",
         type=float,
         default=DEFAULT_SHORE_MARGIN_M,
@@ -278,6 +287,8 @@ def _run_plan(args: argparse.Namespace) -> int:
 
     derived = resolve_swath(args)  # before the mission options: a camera sets the trigger
     _check_end_action(args)
+    if args.scheduler is not None and args.vehicles < 2:
+        raise InvalidOption("--scheduler solves a fleet's parts: give --vehicles 2 or more")
     args.launches = _launches(args)
     options = mission_options(args)
     if options.geofence is not None:  # before minutes of work
@@ -291,7 +302,7 @@ def _run_plan(args: argparse.Namespace) -> int:
     start = args.start if args.start is not None or not args.launches else args.launches[0]
 
     if derived is not None and not (args.quiet or args.json):
-        print(derived, flush=True)
+        print(derived.line, flush=True)
     progress = None if args.quiet else StageReporter()
     lake = load_area(args.lake, layer=args.layer, feature=args.feature)
     with progress.compile_notice() if progress is not None else contextlib.nullcontext():
@@ -300,7 +311,7 @@ def _run_plan(args: argparse.Namespace) -> int:
     summary = produced.summary
     result = dataclasses.replace(result, summary=summary)
     outputs.add("path.geojson", json.dumps(path_feature_collection(result.paths, result.area)))
-    outputs.add("plan.json", plan_to_json(result))
+    outputs.add("plan.json", plan_to_json(result, None if derived is None else derived.record))
     outputs.add("plan.png", plot_plan(result, campaign=produced.campaign, net=net))
     table = format_summary(result.summary)
     page = plan_html(
@@ -335,10 +346,29 @@ def _plan_and_missions(
     options: MissionOptions,
 ) -> tuple[Plan, PlannedMissions]:
     """The plan and its checked missions (which refuse before anything is written)."""
+    from mission_planner.dask_cluster import fleet_executor
     from mission_planner.missions import plan_missions
+
+    with fleet_executor(args.scheduler) as executor:
+        result = _plan(args, lake, start, progress, executor)
+    if progress is not None:
+        progress("missions", 0.0)  # the sorties, their checks and the fence: minutes on a reservoir
+    produced = plan_missions(result, options)
+    if progress is not None:
+        progress("missions", 1.0)
+    return result, produced
+
+
+def _plan(
+    args: argparse.Namespace,
+    lake: Area,
+    start: tuple[float, float] | None,
+    progress: StageReporter | None,
+    executor: Executor | None,
+) -> Plan:
     from mission_planner.planner import plan
 
-    result = plan(
+    return plan(
         lake,
         swath_width=args.swath_width,
         turn_radius=args.turn_radius,
@@ -359,13 +389,8 @@ def _plan_and_missions(
         shore_margin_m=args.shore_margin,
         fence=args.fence,
         finish=args.finish,
+        executor=executor,
     )
-    if progress is not None:
-        progress("missions", 0.0)  # the sorties, their checks and the fence: minutes on a reservoir
-    produced = plan_missions(result, options)
-    if progress is not None:
-        progress("missions", 1.0)
-    return result, produced
 
 
 def _add_net_files(outputs: OutputSet, net: SafetyNet, vehicle: str) -> None:

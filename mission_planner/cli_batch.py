@@ -25,6 +25,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from mission_planner.dask_cluster import dask_client
 from mission_planner.errors import InvalidOption
 
 __all__ = ["add_batch_command"]
@@ -139,7 +140,7 @@ def _run_batch(args: argparse.Namespace) -> int:
     print(f"batch: {len(runs)} runs, {len(done)} already written, {len(todo)} to plan", flush=True)
     rows = {r.name: _row_of(r, out / r.name, "done", "", None) for r in done}
     t0 = time.perf_counter()
-    with _client(args) as client:
+    with dask_client(args.scheduler, args.workers, "batch") as client:
         futures = [
             client.submit(
                 _plan_one, r, str(out), extra, args.run_timeout, key=f"run-{r.name}", pure=False
@@ -197,33 +198,6 @@ def _scalar_options(args: argparse.Namespace) -> list[str]:
         if value is not None:
             out += [_flag(key), str(value)]
     return out
-
-
-def _client(args: argparse.Namespace) -> Any:
-    try:
-        from dask.distributed import Client, LocalCluster
-    except ImportError:
-        raise InvalidOption("batch runs on Dask: pip install 'mission-planner[batch]'") from None
-    if args.scheduler is not None:
-        return Client(args.scheduler)
-    cluster = LocalCluster(
-        n_workers=args.workers, threads_per_worker=1, processes=True, dashboard_address=None
-    )
-    return _Owned(Client(cluster), cluster)
-
-
-class _Owned:
-    """A client and the local cluster it owns, closed together."""
-
-    def __init__(self, client: Any, cluster: Any) -> None:
-        self.client, self.cluster = client, cluster
-
-    def __enter__(self) -> Any:
-        return self.client
-
-    def __exit__(self, *exc: object) -> None:
-        self.client.close()
-        self.cluster.close()
 
 
 def _plan_one(run: Run, out_root: str, extra: list[str], timeout_s: float | None) -> dict[str, Any]:

@@ -1,9 +1,13 @@
 """``plan``'s swath options: the width given, or derived from a camera (planes) or a multibeam
-fan (boats) by :mod:`mission_planner.sensor`, with the derived figures said in one line."""
+fan (boats) by :mod:`mission_planner.sensor`, with the derived figures said in one line and
+kept in plan.json."""
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
 
 from mission_planner.errors import InvalidOption
 from mission_planner.mission.profiles import PROFILES
@@ -15,7 +19,7 @@ from mission_planner.sensor import (
     parse_camera,
 )
 
-__all__ = ["add_swath_options", "resolve_swath"]
+__all__ = ["DerivedSwath", "add_swath_options", "resolve_swath"]
 
 
 def add_swath_options(p: argparse.ArgumentParser) -> None:
@@ -56,10 +60,18 @@ def add_swath_options(p: argparse.ArgumentParser) -> None:
     )
 
 
-def resolve_swath(args: argparse.Namespace) -> str | None:
+@dataclass(frozen=True)
+class DerivedSwath:
+    """How the swath came from a sensor: the line the CLI prints, and the record plan.json
+    keeps (``parameters.swath_from``) so the plan says what it was flown for."""
+
+    line: str
+    record: dict[str, Any]
+
+
+def resolve_swath(args: argparse.Namespace) -> DerivedSwath | None:
     """Set ``args.swath_width`` (and ``args.camera_trigger``, from a camera with an image
-    height, unless given) from the options; return the line that says how, or None when the
-    width was given."""
+    height, unless given) from the options; say how, or None when the width was given."""
     given = [
         flag
         for flag, value in (
@@ -85,14 +97,16 @@ def resolve_swath(args: argparse.Namespace) -> str | None:
         if args.depth is None:
             raise InvalidOption("--swath-angle needs --depth M, the water depth")
         args.swath_width = multibeam_swath_m(args.swath_angle, args.depth)
-        return (
+        line = (
             f"swath from sonar    {args.swath_angle:g} deg fan at {args.depth:g} m depth: "
             f"{args.swath_width:.1f} m"
         )
+        record = {"sensor": "multibeam", "fan_deg": args.swath_angle, "depth_m": args.depth}
+        return DerivedSwath(line, record | {"swath_m": args.swath_width})
     return None
 
 
-def _from_camera(args: argparse.Namespace) -> str:
+def _from_camera(args: argparse.Namespace) -> DerivedSwath:
     if args.vehicle != "plane":
         raise InvalidOption("--camera is for planes (the footprint at --altitude)")
     camera = parse_camera(args.camera)
@@ -113,4 +127,7 @@ def _from_camera(args: argparse.Namespace) -> str:
             line += f"; {args.frontlap:g} % frontlap: a photo every {figures.trigger_m:.1f} m"
         else:
             line += f" (--camera-trigger {args.camera_trigger:g} m as given)"
-    return line
+    record = {"sensor": "camera", **dataclasses.asdict(camera), "altitude_m": altitude}
+    record |= {"sidelap": args.sidelap / 100.0, "frontlap": args.frontlap / 100.0}
+    record |= dataclasses.asdict(figures) | {"camera_trigger_m": args.camera_trigger}
+    return DerivedSwath(line, record)

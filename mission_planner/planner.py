@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
+from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from pathlib import Path as FilePath
 from typing import Any
@@ -111,6 +112,7 @@ def plan(
     area_geojson: str | FilePath | dict[str, Any] | Area,
     *,
     progress: StageProgress | None = None,
+    executor: Executor | None = None,
     **options: Any,
 ) -> Plan:
     """Plan the shortest Dubins coverage tour of a lake (all lengths in metres).
@@ -137,8 +139,12 @@ def plan(
     delays vehicle k's start by (k - 1) x that many seconds in the separation report.
     ``finish`` "start" closes the tour at the start point; "anywhere" ends it where its last
     pass ends (one vehicle): the way home is then the mission's end action, not the plan's.
+
+    ``executor`` (any ``concurrent.futures`` executor, e.g. a Dask client's) solves a fleet's
+    parts, one per vehicle; by default this machine's processes.
     """
-    return plan_request(area_geojson, PlanRequest(**options), progress=progress)
+    request = PlanRequest(**options)
+    return plan_request(area_geojson, request, progress=progress, executor=executor)
 
 
 def plan_request(
@@ -146,8 +152,10 @@ def plan_request(
     request: PlanRequest,
     *,
     progress: StageProgress | None = None,
+    executor: Executor | None = None,
 ) -> Plan:
-    """The pipeline on a validated request: geo, layout, trim, solve, checks, summary."""
+    """The pipeline on a validated request: geo, layout, trim, solve, checks, summary (a
+    fleet's parts solved on ``executor``)."""
     laps = _Laps(progress)
     area = area_geojson if isinstance(area_geojson, Area) else load_area(area_geojson)
     _check_fits(area, request.swath_width)
@@ -169,7 +177,7 @@ def plan_request(
     if request.vehicles == 1:
         solved = _solve_one(request, layout, passes, trimmer, progress)
     else:
-        solved = _solve_fleet(request, layout, passes)
+        solved = _solve_fleet(request, layout, passes, executor)
     laps("solve")
     laps("path")
     summary = _checked_summary(area, request, layout, trimmer, solved, sweep)
@@ -274,9 +282,11 @@ def _solve_one(
     return _Solved(passes, (solved.tour,), (path,), figures)
 
 
-def _solve_fleet(request: PlanRequest, layout: Layout, passes: list[Pass]) -> _Solved:
-    """Several vehicles: route or area clustering; a boat's transits made safe after the split
-    (not re-solved)."""
+def _solve_fleet(
+    request: PlanRequest, layout: Layout, passes: list[Pass], executor: Executor | None
+) -> _Solved:
+    """Several vehicles: route or area clustering, each vehicle's part solved on ``executor``;
+    a boat's transits made safe after the split (not re-solved)."""
     r = request.turn_radius
     fleet = plan_vehicles(
         request.clustering,
@@ -289,6 +299,7 @@ def _solve_fleet(request: PlanRequest, layout: Layout, passes: list[Pass]) -> _S
         seed=request.seed,
         dense_max_passes=request.dense_max_passes,
         iterations=request.iterations,
+        executor=executor,
     )
     tours = tuple(v.tour for v in fleet.vehicles)
     paths = tuple(v.path for v in fleet.vehicles)

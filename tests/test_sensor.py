@@ -71,6 +71,11 @@ def test_the_cli_derives_swath_and_trigger_from_a_camera(tmp_path, capsys):
     assert f"swath {expected.swath_m:.1f} m" in text and "a photo every 34.7 m" in text
     plan = json.loads((out / "plan.json").read_text())
     assert plan["parameters"]["swath_width_m"] == pytest.approx(expected.swath_m)
+    source = plan["parameters"]["swath_from"]  # what the swath was derived from, kept
+    assert source["sensor"] == "camera" and source["name"] == CAMERAS["sony-ilce-qx1"].name
+    assert source["altitude_m"] == 120 and source["sidelap"] == pytest.approx(0.7)
+    assert source["swath_m"] == pytest.approx(expected.swath_m)
+    assert source["camera_trigger_m"] == pytest.approx(expected.trigger_m)
     rows = [line.split("\t") for line in (out / "mission_1.waypoints").read_text().splitlines()[1:]]
     triggers = {float(r[4]) for r in rows if r[3] == "206"}
     assert sorted(triggers) == pytest.approx([0.0, expected.trigger_m], abs=1e-6)  # on, off
@@ -91,3 +96,16 @@ def test_swath_options_that_do_not_add_up_exit_2_before_any_work(tmp_path, capsy
     assert main(["plan", SAMPLE, "--turn-radius", "30", *extra, "--out", str(out)]) == 2
     assert len(capsys.readouterr().err.strip().splitlines()) == 1
     assert not out.exists()
+
+
+def test_a_boat_s_swath_from_its_multibeam_fan_is_printed_and_kept(tmp_path, capsys):
+    out = tmp_path / "o"
+    args = ["plan", SAMPLE, "--vehicle", "boat", "--swath-angle", "120", "--depth", "20"]
+    assert main([*args, "--turn-radius", "8", "--iterations", "200", "--out", str(out)]) == 0
+    width = multibeam_swath_m(120.0, 20.0)
+    assert f"120 deg fan at 20 m depth: {width:.1f} m" in capsys.readouterr().out
+    parameters = json.loads((out / "plan.json").read_text())["parameters"]
+    assert parameters["swath_width_m"] == pytest.approx(width)
+    assert parameters["swath_from"] == {
+        "sensor": "multibeam", "fan_deg": 120.0, "depth_m": 20.0, "swath_m": width
+    }  # fmt: skip

@@ -38,8 +38,9 @@ def segment_from_json(d: dict[str, Any]) -> Segment:
     return Straight(start, float(d["length_m"]), d["kind"])
 
 
-def plan_to_json(plan: Any) -> str:
-    """Serialise a Plan (see mission_planner.planner.Plan)."""
+def plan_to_json(plan: Any, swath_from: dict[str, Any] | None = None) -> str:
+    """Serialise a Plan (see mission_planner.planner.Plan); ``swath_from`` is the sensor the
+    swath was derived from (``parameters.swath_from``), if it was."""
     area = plan.area
     sx, sy = plan.tours[0].start.x_m, plan.tours[0].start.y_m
     lon, lat = area.to_lonlat(np.array([sx]), np.array([sy]))
@@ -51,7 +52,8 @@ def plan_to_json(plan: Any) -> str:
             "swath_width_m": plan.swath_width_m,
             "turn_radius_m": plan.turn_radius_m,
             "sweep_angle_deg": float(np.degrees(plan.sweep_angle_rad)),
-        },
+        }
+        | ({} if swath_from is None else {"swath_from": swath_from}),
         "summary": plan.summary.to_dict(),
         "timings_s": plan.timings_s,
         "start": {"x_m": sx, "y_m": sy, "lon": float(lon[0]), "lat": float(lat[0])},
