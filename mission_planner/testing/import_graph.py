@@ -18,7 +18,7 @@ LAYERS: tuple[frozenset[str], ...] = tuple(
     frozenset(layer)
     for layer in (
         {"errors"},
-        {"defaults", "fileio"},
+        {"defaults", "fileio", "dask_cluster"},
         {"geo", "sensor"},
         {"coverage"},
         {"boat"},
