@@ -47,6 +47,15 @@ __all__ = ["build_parser", "main"]
 EXIT_REFUSED = 2
 
 
+def _lead_in(text: str) -> float | str:
+    if text == "auto":
+        return text
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected metres or 'auto', got {text!r}") from None
+
+
 def _lonlat(text: str) -> tuple[float, float]:
     try:
         lon, lat = (float(v) for v in text.split(","))
@@ -233,6 +242,16 @@ def _add_plan_command(sub: argparse._SubParsersAction) -> None:
         help="where the tour ends: back at the start (default), or anywhere, where its last "
         "pass ends (the way home is then the end action's; a boat holds there)",
     )
+    p.add_argument(
+        "--lead-in",
+        type=_lead_in,
+        default=0.0,
+        metavar="M|auto",
+        help="planes in free airspace: enter each pass on a straight this long and write only "
+        "its start, leaving the turn before it to the autopilot (about a third of the items); "
+        "auto: 1.5 L1 distances at the speed (bench/plane_turns.py); default 0, every turn "
+        "as waypoints",
+    )
     _add_geofence_options(p)
     p.add_argument("--overwrite", action="store_true", help="replace existing files in --out")
     p.add_argument(
@@ -389,8 +408,20 @@ def _plan(
         shore_margin_m=args.shore_margin,
         fence=args.fence,
         finish=args.finish,
+        lead_in_m=_lead_in_m(args),
         executor=executor,
     )
+
+
+def _lead_in_m(args: argparse.Namespace) -> float:
+    """``--lead-in`` in metres: ``auto`` is the plane's at its speed."""
+    if args.lead_in != "auto":
+        return args.lead_in
+    from mission_planner.mission.profiles import PROFILES, plane_lead_in_m
+
+    if args.vehicle != "plane":
+        raise InvalidOption("--lead-in is for planes: a boat's turns must keep to the water")
+    return plane_lead_in_m(args.speed if args.speed is not None else PROFILES["plane"].speed_m_s)
 
 
 def _add_net_files(outputs: OutputSet, net: SafetyNet, vehicle: str) -> None:

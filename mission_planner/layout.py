@@ -11,6 +11,7 @@ The sweep direction and the plan's start point are chosen here too.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -74,11 +75,14 @@ def sweep_angle(area: Area, request: PlanRequest) -> float:
 
 
 def layout_plane(area: Area, request: PlanRequest, sweep: float) -> Layout:
-    """The thesis model: the best simplified outline, its cells, their passes."""
+    """The thesis model: the best simplified outline, its cells, their passes (each entered
+    by the request's lead-in, if any)."""
     w, r = request.swath_width, request.turn_radius
     outline = choose_outline(area, w, r, math.degrees(sweep))
     mono = decompose(outline, sweep)
     passes = make_passes(mono, w)
+    if request.lead_in_m:
+        passes = [dataclasses.replace(p, lead_in_m=request.lead_in_m) for p in passes]
     start = start_point(area, passes, request.start_lonlat)
     return Layout(cells_as_polygons(mono), passes, start, outline)
 

@@ -56,6 +56,7 @@ class PlanRequest:
     stagger_s: float = 0.0
     fence: str | FilePath | dict[str, Any] | None = None
     finish: str = "start"
+    lead_in_m: float = 0.0
 
     def __post_init__(self) -> None:
         if self.vehicle not in VEHICLES:
@@ -108,9 +109,18 @@ class PlanRequest:
                 self.finish in FINISHES,
                 f"--finish must be one of {', '.join(FINISHES)}, got {self.finish!r}",
             ),
+            (
+                math.isfinite(self.lead_in_m) and self.lead_in_m >= 0,
+                f"--lead-in must be >= 0 m, got {self.lead_in_m}",
+            ),
         ]
 
     def _check_combinations(self) -> None:
+        if self.lead_in_m and (self.vehicle != "plane" or self.fence is not None):
+            raise InvalidOption(
+                "--lead-in is for a plane in free airspace: it leaves the turns to the "
+                "autopilot, and a boat's or a fenced plane's turns must keep to the water"
+            )
         if self.vehicle == "boat" and self.fence is not None:
             raise InvalidOption("--fence is for planes: a boat's path keeps to the lake already")
         if self.vehicle == "boat" and self.turn_radius <= 0:

@@ -47,4 +47,5 @@ def test_an_unreachable_scheduler_is_a_clear_error_and_nothing_is_written(tmp_pa
 def test_a_scheduler_for_one_vehicle_is_refused(tmp_path, capsys):
     argv = ["plan", SAMPLE, "--swath-width", "60", "--turn-radius", "25", "--vehicle", "plane"]
     assert main([*argv, "--scheduler", "tcp://127.0.0.1:9", "--out", str(tmp_path / "o")]) == 2
-    assert "--scheduler solves a fleet's parts: give --vehicles 2 or more" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "--scheduler solves a fleet's parts: give --vehicles 2 or more" in err

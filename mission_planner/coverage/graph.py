@@ -40,9 +40,11 @@ def entry_exit_arrays(passes: list[Pass]) -> tuple[np.ndarray, np.ndarray]:
     n = len(passes)
     entries = np.empty((2 * n, 3))
     exits = np.empty((2 * n, 3))
-    entries[0::2] = np.column_stack([a, h])
+    lead = np.array([p.lead_in_m for p in passes], dtype=float)[:, None]
+    u = np.column_stack([np.cos(h), np.sin(h)])
+    entries[0::2] = np.column_stack([a - lead * u, h])  # a lead-in starts before the pass
     exits[0::2] = np.column_stack([b, h])
-    entries[1::2] = np.column_stack([b, h + math.pi])
+    entries[1::2] = np.column_stack([b + lead * u, h + math.pi])
     exits[1::2] = np.column_stack([a, h + math.pi])
     return entries, exits
 

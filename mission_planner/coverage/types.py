@@ -60,11 +60,17 @@ class Pose:
 
 @dataclass(frozen=True)
 class Straight:
-    """Drive straight ahead from ``start`` for ``length_m`` metres."""
+    """Drive straight ahead from ``start`` for ``length_m`` metres.
+
+    A ``lead_in`` is the straight a plane aligns on before a pass: its mission writes only
+    the lead-in's start and leaves the turn before it to the autopilot (see
+    ``mission.build.track_points``).
+    """
 
     start: Pose
     length_m: float
     kind: Kind = TRANSIT
+    lead_in: bool = False
 
     def __post_init__(self) -> None:
         _check_finite("Straight.length_m", self.length_m)
@@ -253,6 +259,8 @@ class Pass:
 
     Driven "up" means a -> b, "down" means b -> a. A pass that is not straight (a shoreline
     pass) carries its ``route``: the straights and arcs driven up, from ``a`` to ``b``.
+    A straight pass with ``lead_in_m`` > 0 is entered that far before its covering segment,
+    on its line (a plane's lead-in): its entry pose is the lead-in's start.
     """
 
     index: int
@@ -261,6 +269,11 @@ class Pass:
     b: tuple[float, float]
     width_m: float
     route: tuple[Segment, ...] | None = field(default=None, repr=False, compare=False)
+    lead_in_m: float = 0.0
+
+    def __post_init__(self) -> None:
+        if self.lead_in_m and (self.route is not None or self.lead_in_m < 0):
+            raise ValueError(f"a lead-in is >= 0 m on a straight pass, got {self.lead_in_m}")
 
     @property
     def length_m(self) -> float:
@@ -276,7 +289,16 @@ class Pass:
         return math.atan2(self.b[1] - self.a[1], self.b[0] - self.a[0])
 
     def entry(self, reverse: bool) -> Pose:
-        """Pose where the pass starts when driven up (``reverse`` False) or down."""
+        """Pose where the pass starts when driven up (``reverse`` False) or down: its lead-in's
+        start if it has one."""
+        start = self._covering_entry(reverse)
+        if not self.lead_in_m:
+            return start
+        h = start.heading_rad
+        back = self.lead_in_m
+        return Pose(start.x_m - back * math.cos(h), start.y_m - back * math.sin(h), h)
+
+    def _covering_entry(self, reverse: bool) -> Pose:
         if reverse:
             end = self._end_up()
             return Pose(end.x_m, end.y_m, end.heading_rad + math.pi)
@@ -289,9 +311,13 @@ class Pass:
         return self._end_up()
 
     def segments(self, reverse: bool) -> tuple[Segment, ...]:
-        """What the vehicle drives on this pass, as coverage segments, in the given direction."""
+        """What the vehicle drives on this pass in the given direction: its coverage segments,
+        after its lead-in if it has one."""
         if self.route is None:
-            return (Straight(self.entry(reverse), self.length_m, COVERAGE),)
+            cover = Straight(self._covering_entry(reverse), self.length_m, COVERAGE)
+            if not self.lead_in_m:
+                return (cover,)
+            return (Straight(self.entry(reverse), self.lead_in_m, TRANSIT, lead_in=True), cover)
         if not reverse:
             return self.route
         return tuple(reversed_segment(s) for s in reversed(self.route))
@@ -307,7 +333,7 @@ def reversed_segment(seg: Segment) -> Segment:
     end = seg.end
     start = Pose(end.x_m, end.y_m, end.heading_rad + math.pi)
     if isinstance(seg, Straight):
-        return Straight(start, seg.length_m, seg.kind)
+        return Straight(start, seg.length_m, seg.kind)  # driven backwards, no longer a lead-in
     return Arc(start, seg.radius_m, -seg.turn, seg.angle_rad, seg.kind)
 
 

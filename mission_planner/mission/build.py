@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mission_planner.coverage.types import COVERAGE, Arc, Kind, Path, Straight
+from mission_planner.coverage.types import COVERAGE, TRANSIT, Arc, Kind, Path, Straight
 from mission_planner.errors import InvalidOption, TooManyItems
 from mission_planner.mission.markers import pass_end_tag, pass_start_tag
 from mission_planner.mission.mavlink_enums import MavCmd, MavFrame
@@ -92,15 +92,25 @@ def arc_steps(radius_m: float, angle_rad: float, tolerance_m: float) -> int:
 
 
 def track_points(path: Path, arc_tolerance_m: float) -> TrackPoints:
-    """Vertices of the path's waypoint polyline: straight ends, arc chord ends, collinear merged."""
+    """Vertices of the path's waypoint polyline: straight ends, arc chord ends, collinear merged.
+
+    Before a lead-in (a plane's, see ``Straight.lead_in``) the transit from the last pass is
+    not written: the vehicle is sent from that pass's end to the lead-in's start and turns
+    there as the autopilot flies it, then aligns on the lead-in (``bench/plane_turns.py``).
+    """
     if not path.segments:
         raise InvalidOption("cannot build a mission from an empty path")
     start = path.start
     pts: list[np.ndarray] = [np.array([start.x_m, start.y_m])]
     kinds: list[Kind] = []  # kind of the piece ending at pts[i + 1]
+    covered = 1  # points up to the end of the last coverage piece (or the start)
     for seg in path.segments:
         if seg.length_m <= 1e-9:
             continue
+        if isinstance(seg, Straight) and seg.lead_in:
+            del pts[covered:], kinds[covered - 1 :]
+            pts.append(np.array([seg.start.x_m, seg.start.y_m]))
+            kinds.append(TRANSIT)
         if isinstance(seg, Straight):
             end = seg.pose_at(seg.length_m)
             pts.append(end[:2])
@@ -113,6 +123,8 @@ def track_points(path: Path, arc_tolerance_m: float) -> TrackPoints:
                 kinds.append(seg.kind)
         else:  # pragma: no cover - Segment is a closed union
             raise TypeError(f"unknown path segment {type(seg).__name__}")
+        if seg.kind == COVERAGE:
+            covered = len(pts)
     xy = np.array(pts, dtype=float)
     keep = _non_collinear(xy, kinds, max(arc_tolerance_m * _MERGE_SHARE, _COLLINEAR_EPS_M))
     xy = xy[keep]

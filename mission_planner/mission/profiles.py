@@ -14,10 +14,33 @@ from mission_planner.errors import InvalidOption
 from mission_planner.mission.geofence import FENCE_STORAGE_BYTES
 from mission_planner.mission.mavlink_enums import MavAutopilot, MavType
 
-__all__ = ["END_ACTIONS", "PROFILES", "EndAction", "VehicleProfile", "get_profile"]
+__all__ = [
+    "ARDUPLANE_L1_DAMPING",
+    "ARDUPLANE_L1_PERIOD_S",
+    "END_ACTIONS",
+    "LEAD_IN_L1",
+    "PROFILES",
+    "EndAction",
+    "VehicleProfile",
+    "get_profile",
+    "plane_lead_in_m",
+]
 
 EndAction = Literal["rtl", "hold", "land"]
 END_ACTIONS: tuple[str, ...] = ("rtl", "hold", "land")
+
+#: ArduPlane's L1 guidance defaults, NAVL1_PERIOD and NAVL1_DAMPING (AP_L1_Control.cpp's
+#: var_info: PERIOD 17, DAMPING 0.75); its L1 distance is damping x period x speed / pi.
+ARDUPLANE_L1_PERIOD_S = 17.0
+ARDUPLANE_L1_DAMPING = 0.75
+#: A plane's lead-in before each pass, in L1 distances: the shortest that flew both of
+#: bench/plane_turns.py's lakes with at least the coverage of sampled turns in calm air.
+LEAD_IN_L1 = 1.5
+
+
+def plane_lead_in_m(speed_m_s: float) -> float:
+    """The lead-in a plane at ``speed_m_s`` aligns on before a pass (``LEAD_IN_L1`` x L1)."""
+    return LEAD_IN_L1 * ARDUPLANE_L1_DAMPING * ARDUPLANE_L1_PERIOD_S * speed_m_s / math.pi
 
 
 @dataclass(frozen=True)

@@ -28,14 +28,15 @@ def segment_to_json(seg: Segment) -> dict[str, Any]:
             "turn": seg.turn,
             "angle_rad": seg.angle_rad,
         }
-    return base | {"type": "straight", "length_m": seg.length_m}
+    lead = {"lead_in": True} if seg.lead_in else {}
+    return base | {"type": "straight", "length_m": seg.length_m} | lead
 
 
 def segment_from_json(d: dict[str, Any]) -> Segment:
     start = Pose(float(d["x_m"]), float(d["y_m"]), float(d["heading_rad"]))
     if d["type"] == "arc":
         return Arc(start, float(d["radius_m"]), int(d["turn"]), float(d["angle_rad"]), d["kind"])
-    return Straight(start, float(d["length_m"]), d["kind"])
+    return Straight(start, float(d["length_m"]), d["kind"], bool(d.get("lead_in", False)))
 
 
 def plan_to_json(plan: Any, swath_from: dict[str, Any] | None = None) -> str:

@@ -53,7 +53,11 @@ from mission_planner.errors import InvalidOption
 from mission_planner.flown.legs import LegErrors, is_nav, mission_geometry
 from mission_planner.flown.track import FlownTrack
 from mission_planner.mission.mavlink_enums import MavCmd
-from mission_planner.mission.profiles import get_profile
+from mission_planner.mission.profiles import (
+    ARDUPLANE_L1_DAMPING,
+    ARDUPLANE_L1_PERIOD_S,
+    get_profile,
+)
 from mission_planner.mission.types import Mission, MissionItem
 from mission_planner.sim.fence_guard import CHECK_PERIOD_S, FenceGuard, fence_action_name
 
@@ -97,8 +101,8 @@ class SimParams:
     cruise_speed_m_s: float
     speed_m_s: float | None = None
     current_m_s: tuple[float, float] = (0.0, 0.0)
-    l1_period_s: float = 17.0
-    l1_damping: float = 0.75
+    l1_period_s: float = ARDUPLANE_L1_PERIOD_S
+    l1_damping: float = ARDUPLANE_L1_DAMPING
     turn_lag_s: float = 1.0
     climb_rate_m_s: float = 5.0
     dt_s: float | None = None
