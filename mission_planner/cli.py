@@ -8,7 +8,7 @@ import dataclasses
 import fnmatch
 import json
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
 
 from mission_planner.blind.cli import add_blind_command
@@ -45,15 +45,6 @@ if TYPE_CHECKING:
 __all__ = ["build_parser", "main"]
 
 EXIT_REFUSED = 2
-
-
-def _lead_in(text: str) -> float | str:
-    if text == "auto":
-        return text
-    try:
-        return float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected metres or 'auto', got {text!r}") from None
 
 
 def _lonlat(text: str) -> tuple[float, float]:
@@ -96,13 +87,21 @@ def ccw_east_to_compass_deg(ccw_deg: float) -> float:
     return (90.0 - ccw_deg) % 180.0
 
 
-def _angle(text: str) -> float | None:
-    if text == "auto":
-        return None
-    try:
-        return float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected 'auto' or degrees, got {text!r}") from None
+def _number_or_auto(unit: str) -> Callable[[str], float | None]:
+    """An option's parser: a number of ``unit``, or None for ``auto``."""
+
+    def parse(text: str) -> float | None:
+        if text == "auto":
+            return None
+        try:
+            return float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected 'auto' or {unit}, got {text!r}") from None
+
+    return parse
+
+
+_angle = _number_or_auto("degrees")
 
 
 def _add_plan_command(sub: argparse._SubParsersAction) -> None:
@@ -244,7 +243,7 @@ def _add_plan_command(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--lead-in",
-        type=_lead_in,
+        type=_number_or_auto("metres"),
         default=0.0,
         metavar="M|auto",
         help="planes in free airspace: enter each pass on a straight this long and write only "
@@ -414,8 +413,8 @@ def _plan(
 
 
 def _lead_in_m(args: argparse.Namespace) -> float:
-    """``--lead-in`` in metres: ``auto`` is the plane's at its speed."""
-    if args.lead_in != "auto":
+    """``--lead-in`` in metres: ``auto`` (None) is the plane's at its speed."""
+    if args.lead_in is not None:
         return args.lead_in
     from mission_planner.mission.profiles import PROFILES, plane_lead_in_m
 
