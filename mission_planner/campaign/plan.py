@@ -9,7 +9,8 @@ item limits from launch sites, optimised as a whole"):
    closed tour opened at the best of ``ROTATIONS`` places;
 3. each sortie built and checked exactly, re-cut where an estimate was short;
 4. ``optimise``: each sortie re-solved from its site (``campaign.improve``), then the tour
-   made of the re-solved sorties split again; a round is kept only if the campaign is shorter.
+   made of the re-solved sorties split again; a round is kept only if the campaign is shorter;
+   then small sorties absorbed by nearby ones with room (``improve.absorb_small``).
 
 The objective is the campaign's length (its time at the survey speed), ways out and back
 included; with several vehicles each vehicle's sorties are cut from its own tour.
@@ -25,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from mission_planner.campaign.build import FIXED_ITEMS, SortieBuilder, SortieTooLong
-from mission_planner.campaign.improve import resolve_sortie
+from mission_planner.campaign.improve import absorb_small, resolve_sortie
 from mission_planner.campaign.sites import (
     CANDIDATES,
     candidate_points,
@@ -218,7 +219,7 @@ def _optimise(
     seed: int,
 ) -> list[Sortie]:
     """Re-solve every sortie from its site, then split the re-solved order again; per round
-    kept only while the campaign gets shorter."""
+    kept only while the campaign gets shorter. Then small sorties are absorbed by others."""
     best = sorties
     for _ in range(ROUNDS):
         resolved = [resolve_sortie(builder, sites[s.site], s, seed=seed) for s in best]
@@ -228,7 +229,7 @@ def _optimise(
         if _total(candidate) >= _total(best) - 1e-6:
             break
         best = candidate
-    return best
+    return absorb_small(builder, sites, best, seed=seed)
 
 
 def _total(sorties: Sequence[Sortie]) -> float:

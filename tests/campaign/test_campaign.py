@@ -170,3 +170,23 @@ def test_a_boats_way_out_is_the_water_routes_straight_legs_then_a_turn_onto_its_
     assert np.cos(end.heading_rad - far.heading_rad) == pytest.approx(1.0, abs=1e-9)
     points = np.concatenate(Path(way).sample(1.0))[:, :2]
     assert transits.water.inside(points).all()  # every metre in safe water
+
+
+def test_a_small_sortie_is_absorbed_by_a_nearby_one_with_room(monkeypatch):
+    """Sample lake, plane, 0.3 h batteries: the split leaves short sorties the optimiser's
+    re-solves cannot fill; absorbing them gives fewer sorties, a shorter campaign, every pass
+    flown once, each sortie within its limits as written."""
+    import mission_planner.campaign.plan as campaign_plan
+
+    result = plan(SAMPLE, swath_width=60, turn_radius=50, vehicle="plane", iterations=200)
+    options = MissionOptions(endurance_h=0.3)
+    absorbed = plan_missions(result, options).campaign
+    monkeypatch.setattr(campaign_plan, "absorb_small", lambda builder, sites, s, seed: s)
+    kept = plan_missions(result, options).campaign
+    assert len(absorbed.sorties) < len(kept.sorties)
+    total = sum(s.length_m for s in absorbed.sorties)
+    assert total < sum(s.length_m for s in kept.sorties)
+    flown = sorted(step.pass_index for s in absorbed.sorties for step in s.tour.steps)
+    assert flown == list(range(len(result.passes)))
+    for s in absorbed.sorties:
+        assert s.items <= 655 and _geodesic_m(s.mission) <= absorbed.budget_m * 1.001
