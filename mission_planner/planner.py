@@ -178,12 +178,9 @@ def plan_request(
         solved = _solve_one(request, layout, passes, trimmer, progress)
     else:
         solved = _solve_fleet(request, layout, passes, executor)
-    laps("solve")
-    laps("path")
+    laps("solve")  # the path is built with the tour
     summary = _checked_summary(area, request, layout, trimmer, solved, sweep)
-    laps("verify")
-    if layout.boat is not None:
-        laps("boat checks")
+    laps("verify")  # coverage, and a boat's safe water with it
     return Plan(
         area=area,
         swath_width_m=request.swath_width,
