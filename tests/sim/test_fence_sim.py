@@ -24,13 +24,27 @@ from tests.sim.sim_support import FAST_GCS, FAST_MOCK, SAMPLE
 
 
 @pytest.fixture(scope="module")
-def sortie():
-    """The sample lake's shortest boat sortie with its fence and rally points, and the plan."""
+def campaign():
+    """The sample lake's boat plan and its sorties, each with its fence and rally points."""
     result = sample_boat_plan()
     produced = plan_missions(result, MissionOptions(pass_markers=True, geofence=FenceOptions()))
-    planned = min(produced.missions, key=lambda m: len(m.mission.items))
-    fenced = produced.net.for_stem(planned.stem)
-    return result, planned.mission, fenced
+    return result, [(m.mission, produced.net.for_stem(m.stem)) for m in produced.missions]
+
+
+def _flown(result, mission, fenced):
+    params = SimParams.for_vehicle("boat", turn_radius_m=25.0)
+    return simulate(mission, params, result.area.from_lonlat_xy, fence=_guard(result, fenced))
+
+
+@pytest.fixture(scope="module")
+def sortie(campaign):
+    """The first sortie the simulated boat flies through inside its fence (what the tests of
+    the fence's enforcement start from: the edit must be the only way out)."""
+    result, sorties = campaign
+    for mission, fenced in sorties:
+        if _flown(result, mission, fenced).fence_breach is None:
+            return result, mission, fenced
+    pytest.fail("no sortie flies inside its fence")
 
 
 def _astray(result, mission):
@@ -55,12 +69,24 @@ def _guard(result, fenced):
     return FenceGuard.from_zones(fenced.fence.zones, fenced.rally, result.area.from_lonlat_xy)
 
 
-def test_the_planned_sortie_flies_inside_its_fence(sortie):
+def test_a_planned_sortie_flies_inside_its_fence_with_the_clearance_reported(sortie):
     result, mission, fenced = sortie
-    params = SimParams.for_vehicle("boat", turn_radius_m=25.0)
-    flown = simulate(mission, params, result.area.from_lonlat_xy, fence=_guard(result, fenced))
+    flown = _flown(result, mission, fenced)
     assert flown.completed and flown.fence_breach is None
     assert flown.fence_clearance_m is not None and flown.fence_clearance_m > 0.5
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="known defect (README, Not built yet): the boat's turns are planned at exactly its "
+    "minimum radius, which the simulated boat (turning through a lag) overshoots by more than "
+    "the 2.5 m between path and fence: it breaches the fence at a U-turn between passes or "
+    "the turn onto the first one on 1 of the 3 sample sorties, and on 1-3 of 3-7 at 2-6 h",
+)
+def test_every_planned_sortie_flies_inside_its_fence(campaign):
+    result, sorties = campaign
+    breaches = [_flown(result, m, f).fence_breach for m, f in sorties]
+    assert breaches == [None] * len(sorties)
 
 
 @pytest.mark.parametrize("action", [2, 1])
