@@ -128,7 +128,17 @@ def _add_plan_command(sub: argparse._SubParsersAction) -> None:
         "of its properties, e.g. a lakes layer's GNIS_NAME (default: every feature)",
     )
     add_swath_options(p)
-    p.add_argument("--turn-radius", type=float, required=True, help="minimum turning radius, m")
+    p.add_argument(
+        "--turn-radius", type=float, required=True, help="the vehicle's minimum turning radius, m"
+    )
+    p.add_argument(
+        "--turn-headroom",
+        type=float,
+        default=0.0,
+        metavar="F",
+        help="plan turns this share above --turn-radius, room for the vehicle's tracking error "
+        "(default 0: turns at the minimum radius; see README)",
+    )
     p.add_argument("--out", default="out", help="output directory (default: out)")
     p.add_argument(
         "--angle",
@@ -304,6 +314,7 @@ def _run_plan(args: argparse.Namespace) -> int:
     from mission_planner.output import path_feature_collection, plan_html, plan_to_json, plot_plan
 
     derived = resolve_swath(args)  # before the mission options: a camera sets the trigger
+    turns = _plan_turn_radius(args)  # before the mission options: they take the radius
     _check_end_action(args)
     if args.scheduler is not None and args.vehicles < 2:
         raise InvalidOption("--scheduler solves a fleet's parts: give --vehicles 2 or more")
@@ -319,8 +330,10 @@ def _run_plan(args: argparse.Namespace) -> int:
     outputs.check_free()  # refuse before minutes of work, not after
     start = args.start if args.start is not None or not args.launches else args.launches[0]
 
-    if derived is not None and not (args.quiet or args.json):
-        print(derived.line, flush=True)
+    if not (args.quiet or args.json):
+        for line in (derived.line if derived else None, turns.line):
+            if line:
+                print(line, flush=True)
     progress = None if args.quiet else StageReporter()
     lake = load_area(args.lake, layer=args.layer, feature=args.feature)
     with progress.compile_notice() if progress is not None else contextlib.nullcontext():
@@ -329,7 +342,8 @@ def _run_plan(args: argparse.Namespace) -> int:
     summary = produced.summary
     result = dataclasses.replace(result, summary=summary)
     outputs.add("path.geojson", json.dumps(path_feature_collection(result.paths, result.area)))
-    outputs.add("plan.json", plan_to_json(result, None if derived is None else derived.record))
+    extra = turns.record | ({} if derived is None else {"swath_from": derived.record})
+    outputs.add("plan.json", plan_to_json(result, extra))
     outputs.add("plan.png", plot_plan(result, campaign=produced.campaign, net=net))
     table = format_summary(result.summary)
     page = plan_html(
@@ -354,6 +368,32 @@ def _run_plan(args: argparse.Namespace) -> int:
         if removed:
             print(f"removed {len(removed)} mission files of an earlier run: {removed[0]} ...")
     return 0
+
+
+@dataclasses.dataclass(frozen=True)
+class _Turns:
+    """The radius the plan turns at: the line that says so, and what plan.json keeps."""
+
+    line: str | None
+    record: dict[str, float]
+
+
+def _plan_turn_radius(args: argparse.Namespace) -> _Turns:
+    """Set ``args.turn_radius`` to the radius turns are planned at: the vehicle's minimum
+    (``--turn-radius``) plus ``--turn-headroom``."""
+    headroom = args.turn_headroom
+    if not (0.0 <= headroom <= 2.0):
+        raise InvalidOption(f"--turn-headroom must be a share from 0 to 2, got {headroom:g}")
+    vehicle_radius = args.turn_radius
+    args.turn_radius = vehicle_radius * (1.0 + headroom)
+    record = {"vehicle_turn_radius_m": vehicle_radius, "turn_headroom": headroom}
+    if not headroom or not vehicle_radius:
+        return _Turns(None, record)
+    line = (
+        f"turns planned at  {args.turn_radius:g} m: the vehicle's {vehicle_radius:g} m "
+        f"+ {100 * headroom:g} % for its tracking error (--turn-headroom)"
+    )
+    return _Turns(line, record)
 
 
 def _plan_and_missions(

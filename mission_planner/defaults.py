@@ -6,7 +6,12 @@ loading numba, OR-Tools, SciPy or matplotlib; the packages that use them re-expo
 
 from __future__ import annotations
 
-__all__ = ["CLUSTERING", "DEFAULT_RESERVE", "DEFAULT_SHORE_MARGIN_M", "FLOWN_VEHICLES"]
+__all__ = [
+    "CLUSTERING",
+    "DEFAULT_RESERVE",
+    "DEFAULT_SHORE_MARGIN_M",
+    "FLOWN_VEHICLES",
+]
 
 #: Default distance a boat keeps from the mapped shoreline: GPS error plus outline error.
 DEFAULT_SHORE_MARGIN_M = 5.0

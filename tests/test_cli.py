@@ -297,3 +297,21 @@ def test_a_seed_and_iterations_give_the_same_plan_twice(tmp_path, vehicle):
         missions.append([p.read_bytes() for p in sorted(out.glob("mission*.plan"))])
     assert docs[0] == docs[1] and docs[0]["summary"]["iterations"] == 200
     assert missions[0] == missions[1] and len(missions[0]) >= 1
+
+
+def test_turn_headroom_plans_turns_above_the_vehicle_s_radius_and_says_so(tmp_path, capsys):
+    out = tmp_path / "o"
+    loud = [a for a in FAST if a != "--quiet"]
+    argv = ["plan", SAMPLE, *loud, "--turn-headroom", "0.2"]
+    assert main([*argv, "--out", str(out)]) == 0
+    parameters = json.loads((out / "plan.json").read_text())["parameters"]
+    vehicle = parameters["vehicle_turn_radius_m"]
+    assert parameters["turn_headroom"] == 0.2
+    assert parameters["turn_radius_m"] == pytest.approx(1.2 * vehicle)
+    assert f"turns planned at  {1.2 * vehicle:g} m: the vehicle's {vehicle:g} m" in (
+        capsys.readouterr().out
+    )
+    bad = tmp_path / "bad"
+    assert main([*argv[:-1], "-0.1", "--out", str(bad)]) == 2
+    assert "--turn-headroom must be a share from 0 to 2" in capsys.readouterr().err
+    assert not bad.exists()

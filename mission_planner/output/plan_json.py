@@ -39,9 +39,9 @@ def segment_from_json(d: dict[str, Any]) -> Segment:
     return Straight(start, float(d["length_m"]), d["kind"], bool(d.get("lead_in", False)))
 
 
-def plan_to_json(plan: Any, swath_from: dict[str, Any] | None = None) -> str:
-    """Serialise a Plan (see mission_planner.planner.Plan); ``swath_from`` is the sensor the
-    swath was derived from (``parameters.swath_from``), if it was."""
+def plan_to_json(plan: Any, parameters: dict[str, Any] | None = None) -> str:
+    """Serialise a Plan (see mission_planner.planner.Plan); ``parameters`` are added to its
+    own (the CLI's: the sensor the swath came from, the vehicle's turn radius and headroom)."""
     area = plan.area
     sx, sy = plan.tours[0].start.x_m, plan.tours[0].start.y_m
     lon, lat = area.to_lonlat(np.array([sx]), np.array([sy]))
@@ -54,7 +54,7 @@ def plan_to_json(plan: Any, swath_from: dict[str, Any] | None = None) -> str:
             "turn_radius_m": plan.turn_radius_m,
             "sweep_angle_deg": float(np.degrees(plan.sweep_angle_rad)),
         }
-        | ({} if swath_from is None else {"swath_from": swath_from}),
+        | (parameters or {}),
         "summary": plan.summary.to_dict(),
         "timings_s": plan.timings_s,
         "start": {"x_m": sx, "y_m": sy, "lon": float(lon[0]), "lat": float(lat[0])},
