@@ -126,3 +126,30 @@ def test_a_lead_in_where_it_cannot_apply_is_refused(tmp_path, capsys, extra, mes
 
 def test_plane_lead_in_is_one_and_a_half_l1_distances():
     assert plane_lead_in_m(18.0) == pytest.approx(1.5 * 0.75 * 17.0 * 18.0 / math.pi)
+
+
+def test_a_campaign_s_figures_count_lead_ins_as_the_mission_writes_them(planes):
+    """The split's figures (items and metres a step) agree with the track written, so plane
+    sorties with lead-ins are cut on what they are."""
+    from mission_planner.campaign.ways import step_figures
+
+    _, with_lead, _ = planes
+    steps = with_lead.tours[0].steps
+    fig = step_figures(steps, with_lead.passes, RADIUS, None, 1.0, 0)
+    points = track_points(with_lead.path, 1.0)
+    first = next(i for i in range(len(points)) if points.starts_pass(i)) - 1  # its lead-in
+    last = max(i for i in range(len(points)) if points.ends_pass(i))
+    assert int(fig.pass_items.sum() + fig.link_items[1:].sum()) == last - first
+    segments = with_lead.path.segments
+    way_out = 0.0  # everything before the first lead-in
+    for seg in segments:
+        if isinstance(seg, Straight) and seg.lead_in:
+            break
+        way_out += seg.length_m
+    way_home = 0.0  # everything after the last coverage
+    for seg in reversed(segments):
+        if seg.kind == COVERAGE:
+            break
+        way_home += seg.length_m
+    estimated = fig.coverage_m.sum() + fig.link_m[1:].sum() + fig.leads_m[0]
+    assert estimated == pytest.approx(with_lead.path.length_m - way_out - way_home, rel=1e-6)

@@ -23,7 +23,7 @@ from mission_planner.boat.water import inside_point
 from mission_planner.coverage.dubins import dubins_lengths, dubins_path_batch
 from mission_planner.coverage.graph import arrival_poses, departure_poses
 from mission_planner.coverage.tour import leg_lengths
-from mission_planner.coverage.types import Pass, Path, Pose, Segment, TourStep
+from mission_planner.coverage.types import Pass, Path, Pose, Segment, Straight, TourStep
 from mission_planner.mission.build import track_points
 
 __all__ = ["SiteWays", "StepFigures", "site_ways", "step_figures"]
@@ -43,7 +43,8 @@ class StepFigures:
     ``link_m[k]`` and ``link_items[k]`` are the transit from step k - 1 into step k (0 for the
     first step, whose way in is a sortie's way out); ``wrap_m`` and ``wrap_items`` the transit
     from the last step back into the first (inf if there is none), which a rotation of the
-    closed tour drives.
+    closed tour drives. ``lead_in_m`` is each step's lead-in (None: none), counted in the
+    transit into it.
     """
 
     steps: tuple[TourStep, ...]
@@ -55,9 +56,15 @@ class StepFigures:
     link_items: np.ndarray
     wrap_m: float = math.inf
     wrap_items: int = 0
+    lead_in_m: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.steps)
+
+    @property
+    def leads_m(self) -> np.ndarray:
+        """Each step's lead-in (0 where none)."""
+        return np.zeros(len(self)) if self.lead_in_m is None else self.lead_in_m
 
     def rotated(self, offset: int) -> StepFigures:
         """The same closed tour started at step ``offset`` (its wrap transit now inside it)."""
@@ -77,6 +84,7 @@ class StepFigures:
             items,
             wrap_m,
             wrap_items,
+            self.leads_m[idx],
         )
 
 
@@ -122,20 +130,23 @@ def step_figures(
             for (a, b), x in zip(legs, link, strict=True)
         ]
     counts = np.array([_vertices(w, arc_tolerance_m) for w in ways], dtype=np.int64)
+    # Into a pass with a lead-in, a mission writes only the lead-in's start (the turn is the
+    # autopilot's), and the lead-in itself is driven before the pass (``track_points``).
+    lead = np.array([passes[s.pass_index].lead_in_m for s in steps], dtype=float)
+    link = link + lead
+    counts = np.where(lead > 0, 1, counts)
     link_m, link_items = np.r_[0.0, link[1:]], np.r_[0, counts[1:]]
     coverage = np.array([passes[s.pass_index].length_m for s in steps])
     pass_items = np.array(
-        [
-            _vertices(passes[s.pass_index].segments(s.reverse), arc_tolerance_m) + items_per_pass
-            for s in steps
-        ],
+        [_vertices(_covering(passes[s.pass_index], s.reverse), arc_tolerance_m) for s in steps],
         dtype=np.int64,
     )
+    pass_items += items_per_pass + (lead > 0)  # a lead-in's end is the pass's start
     wrap_m, wrap_items = float(link[0]), int(counts[0])
     if n < 2:
         wrap_m = math.inf
     return StepFigures(
-        steps, entries, exits, coverage, link_m, pass_items, link_items, wrap_m, wrap_items
+        steps, entries, exits, coverage, link_m, pass_items, link_items, wrap_m, wrap_items, lead
     )
 
 
@@ -163,12 +174,14 @@ def _dubins_ways(
     """A free plane's ways: the Dubins paths the sortie's tour will fly (exact lengths)."""
     starts = departure_poses(xy, fig.entries[:, :2])
     ends = arrival_poses(fig.exits[:, :2], xy)
-    out_m = dubins_lengths(starts, fig.entries, r)
+    out_m = dubins_lengths(starts, fig.entries, r) + fig.leads_m
     back_m = dubins_lengths(fig.exits, ends, r)
-    # Facing the pass from the site, the way out turns about the heading change onto it.
+    # Facing the pass from the site, the way out turns about the heading change onto it
+    # (written as waypoints, unless the pass has a lead-in: then only the lead-in's start).
     turn_in = np.abs(_wrap(fig.entries[:, 2] - starts[:, 2]))
     turn_out = np.abs(_wrap(ends[:, 2] - fig.exits[:, 2]))
-    return out_m, back_m, 2 + 2 * _chords(r, turn_in, tol), 2 + 2 * _chords(r, turn_out, tol)
+    out_items = np.where(fig.leads_m > 0, 2, 2 + 2 * _chords(r, turn_in, tol))
+    return out_m, back_m, out_items, 2 + 2 * _chords(r, turn_out, tol)
 
 
 def _water_ways(
@@ -242,6 +255,11 @@ def _chords(r: float, angle: np.ndarray, tol: float) -> np.ndarray:
 
 def _wrap(a: np.ndarray | float) -> np.ndarray:
     return (np.asarray(a) + math.pi) % (2 * math.pi) - math.pi
+
+
+def _covering(p: Pass, reverse: bool) -> tuple[Segment, ...]:
+    """The pass's coverage segments (its lead-in, if any, is counted with the way in)."""
+    return tuple(s for s in p.segments(reverse) if not (isinstance(s, Straight) and s.lead_in))
 
 
 def _vertices(segments: Sequence[Segment], tol: float) -> int:
