@@ -37,9 +37,9 @@ from scipy.spatial import cKDTree
 from shapely.geometry import MultiPolygon, Polygon
 
 from mission_planner.coverage.decomposition import MonotoneCell, decompose, rotate_xy
-from mission_planner.coverage.passes import covering_spans
+from mission_planner.layout import cells_cost_estimate
 
-__all__ = ["DIRECTION_STEP_DEG", "REGION_COST_TURNS", "directed_cells", "real_cost", "sweep_cost"]
+__all__ = ["DIRECTION_STEP_DEG", "REGION_COST_TURNS", "directed_cells", "sweep_cost"]
 
 #: Directions tried for every piece and region (degrees apart, over 180).
 DIRECTION_STEP_DEG = 5.0
@@ -128,7 +128,8 @@ def directed_cells(
     if list(groups) == [_GLOBAL_SLOT]:
         return base, 1
     cells = _decompose_groups(base, pieces, groups, global_angle_rad)
-    worse = real_cost(cells, swath_width_m, turn_m) >= real_cost(base, swath_width_m, turn_m)
+    cost = cells_cost_estimate(cells, swath_width_m, turn_m)
+    worse = cost >= cells_cost_estimate(base, swath_width_m, turn_m)
     if fall_back and worse:
         return base, 1
     return cells, len(regions.members)
@@ -475,9 +476,3 @@ def _without_slivers(region: MultiPolygon | Polygon) -> list[Polygon]:
         holes = [h for h in part.interiors if Polygon(h).area > _GRID_M * part.length]
         out.append(Polygon(part.exterior, holes))
     return out
-
-
-def real_cost(cells: list[MonotoneCell], swath_width_m: float, turn_m: float) -> float:
-    """Covering length + passes x turn, from the cells' real strips."""
-    spans = covering_spans(cells, swath_width_m)
-    return float(np.sum(spans.hi - spans.lo)) + len(spans.lo) * turn_m

@@ -33,13 +33,14 @@ LAKES = ("lake_murray_sc", "lake_hartwell_sc_ga", "lake_jocassee_sc_nc")
 
 
 def _case(lake: str, swath: float, radius: float, time_limit_s: float) -> dict:
-    from _regions import directed_cells, real_cost
+    from _regions import directed_cells
 
     from mission_planner.coverage.decomposition import decompose
     from mission_planner.coverage.passes import make_passes
     from mission_planner.geo import load_area
     from mission_planner.layout import (
         _neighbour_turn_m,
+        cells_cost_estimate,
         choose_outline,
         choose_sweep_angle,
         start_point,
@@ -63,7 +64,7 @@ def _case(lake: str, swath: float, radius: float, time_limit_s: float) -> dict:
     ):
         passes = make_passes(these, swath)
         row[f"{name}_regions"] = count
-        row[f"{name}_estimate_km"] = real_cost(these, swath, turn) / 1000
+        row[f"{name}_estimate_km"] = cells_cost_estimate(these, swath, turn) / 1000
         row |= _solved(name, area, passes, swath, radius, time_limit_s, start_point, limit_km)
         row[f"{name}_wall_s"] += t_layout + extra_s
     for size_m in (1000.0, 3000.0):
@@ -102,10 +103,10 @@ def _boxes(outline, swath: float, turn: float, size_m: float) -> float:
     """The estimate with every grid box swept at its own best of 18 directions (km)."""
     import numpy as np
     import shapely
-    from _regions import real_cost
     from shapely.geometry import MultiPolygon, box
 
     from mission_planner.coverage.decomposition import decompose
+    from mission_planner.layout import cells_cost_estimate
 
     x0, y0, x1, y1 = outline.bounds
     total = 0.0
@@ -117,9 +118,11 @@ def _boxes(outline, swath: float, turn: float, size_m: float) -> float:
             if not polygons:
                 continue
             cut = MultiPolygon(polygons)
-            total += min(
-                real_cost(decompose(cut, math.radians(d)), swath, turn) for d in range(0, 180, 10)
+            costs = (
+                cells_cost_estimate(decompose(cut, math.radians(d)), swath, turn)
+                for d in range(0, 180, 10)
             )
+            total += min(costs)
     return total / 1000
 
 

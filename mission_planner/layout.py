@@ -23,7 +23,7 @@ from mission_planner.boat import BoatLayout, WaterTransits
 from mission_planner.boat import layout_boat as boat_layout
 from mission_planner.boat.fence import fenced_water, load_fence
 from mission_planner.boat.water import Water, inside_point
-from mission_planner.coverage.decomposition import cells_as_polygons, decompose
+from mission_planner.coverage.decomposition import MonotoneCell, cells_as_polygons, decompose
 from mission_planner.coverage.dubins import dubins_lengths
 from mission_planner.coverage.passes import covering_spans, make_passes
 from mission_planner.coverage.types import Cell, Pass
@@ -35,6 +35,7 @@ __all__ = [
     "SIMPLIFY_FRACTIONS",
     "Layout",
     "angle_cost_estimate",
+    "cells_cost_estimate",
     "choose_outline",
     "choose_sweep_angle",
     "fence_layout",
@@ -131,9 +132,16 @@ def angle_cost_estimate(
     outline: MultiPolygon, swath_width_m: float, turn_radius_m: float, angle_deg: float
 ) -> float:
     """Coverage length + passes x the turn between neighbouring passes, at one pass direction."""
-    spans = covering_spans(decompose(outline, math.radians(angle_deg)), swath_width_m)
+    cells = decompose(outline, math.radians(angle_deg))
     turn = _neighbour_turn_m(swath_width_m, turn_radius_m)
-    return float(np.sum(spans.hi - spans.lo)) + len(spans.lo) * turn
+    return cells_cost_estimate(cells, swath_width_m, turn)
+
+
+def cells_cost_estimate(cells: list[MonotoneCell], swath_width_m: float, turn_m: float) -> float:
+    """Coverage length + passes x ``turn_m`` of the cells' real strips (cells of any sweep
+    directions): what ``angle_cost_estimate`` ranks directions by."""
+    spans = covering_spans(cells, swath_width_m)
+    return float(np.sum(spans.hi - spans.lo)) + len(spans.lo) * turn_m
 
 
 def choose_outline(

@@ -30,7 +30,7 @@ class MonotoneCell:
 
     Between consecutive breakpoints both boundaries are straight, so ``bottom`` and ``top`` at
     the breakpoints describe the cell exactly. ``sweep_angle_rad`` is the pass direction of
-    its frame: cells of one lake may have different ones (:mod:`.regions`).
+    its frame: cells of one lake may have different ones (``bench/_regions.py``).
     """
 
     index: int
