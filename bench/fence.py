@@ -3,6 +3,7 @@ the clearance from every mission's track to its fence (an independent check), wa
 
     python bench/fence.py [--lakes sample_lake,lake_monticello_sc,...] [--time-limit S]
                           [--swath 60] [--endurance 4] [--sites 1] [--timeout 1800]
+                          [--iterations N]
                           [--name fence]
 
 Per lake, one boat plan at --swath (60 m), 8 m turn radius, 5 m shore margin (fresh process),
@@ -24,7 +25,14 @@ from _common import SHARED_GEODATA, in_fresh_process, print_table, shore_sites, 
 LAKES = ("sample_lake", "lake_monticello_sc", "lake_jocassee_sc_nc")
 
 
-def _one(lake: str, time_limit_s: float, swath_m: float, endurance_h: float, sites: int) -> dict:
+def _one(
+    lake: str,
+    time_limit_s: float,
+    swath_m: float,
+    endurance_h: float,
+    sites: int,
+    iterations: int | None = None,
+) -> dict:
     import shapely
 
     from mission_planner.geofence import FenceOptions
@@ -45,6 +53,7 @@ def _one(lake: str, time_limit_s: float, swath_m: float, endurance_h: float, sit
         shore_margin_m=5,
         vehicle="boat",
         time_limit_s=time_limit_s,
+        iterations=iterations,
     )
     launches = shore_sites(result.area, result.passes, sites) if sites > 1 else None
     bare = plan_missions(result, MissionOptions(endurance_h=endurance_h, launches=launches))
@@ -111,6 +120,9 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--lakes", default=",".join(LAKES))
     ap.add_argument("--time-limit", type=float, default=10.0)
+    ap.add_argument(
+        "--iterations", type=int, default=None, help="bound the solves by work: the same plans"
+    )
     ap.add_argument("--swath", type=float, default=60.0)
     ap.add_argument("--endurance", type=float, default=4.0)
     ap.add_argument("--name", default="fence")
@@ -126,6 +138,7 @@ def main() -> None:
             args.swath,
             args.endurance,
             args.sites,
+            args.iterations,
             timeout_s=args.timeout,
         )
         row.setdefault("lake", lake)

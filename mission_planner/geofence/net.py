@@ -73,6 +73,9 @@ _BOAT_CLEARANCE_SHARES = (0.5, 0.25)
 #: A plane's clearance, in turn radii (a turn overshot in wind), and its band's outer edge.
 _PLANE_CLEARANCE_RADII = 2.0
 _QUAD_SEGS = 4
+#: Where the water leaves room, a boat's fence keeps this far from its tracks (metres): a
+#: turn overshot, a GPS error, a current; near the shore the clearance above applies.
+_OPEN_WATER_CLEARANCE_M = 5.0
 
 
 @dataclass(frozen=True)
@@ -342,7 +345,7 @@ class _Shape:
             return None
         if self.boat:
             band = self.shore_margin_m - self.fence_margin_m - clearance
-            near = _around(inner, band)
+            near = _around(inner, band + _OPEN_WATER_CLEARANCE_M)
             k = (  # a lake of one part (most): no clipping of its whole outline per fence tried
                 0
                 if len(self.parts) == 1
@@ -357,6 +360,10 @@ class _Shape:
             outer = shapely.intersection(water, near)  # the fence's whole search lies in `near`
             outer = max(shapely.get_parts(outer), key=lambda p: p.intersection(inner).area)
             islands = [i for i in all_islands if i.intersects(near)]
+            keep_clear = _open_water_clearance(lines, keep_clear, outer, islands, band)
+            inner = _filled(keep_clear)
+            if inner is None:
+                return None
         else:
             outer = _filled(_buffer(lines, 2 * clearance))
             band, islands = clearance, []
@@ -411,6 +418,26 @@ def _fence_set(
         rally_reach_fraction=rally.reach_fraction,
         rally_farthest_m=rally.farthest_m,
     )
+
+
+def _open_water_clearance(
+    lines: BaseGeometry,
+    keep_clear: BaseGeometry,
+    outer: BaseGeometry,
+    islands: Sequence[Polygon],
+    band_m: float,
+) -> BaseGeometry:
+    """``keep_clear`` widened to the open-water clearance from the tracks wherever the water
+    leaves room: up to ``band_m`` short of where the fence may go (``outer``, the islands),
+    so that the band is never narrower than where the tracks run along the shore margin."""
+    room = shapely.difference(
+        _buffer(outer, -band_m), shapely.union_all([_buffer(i, band_m) for i in islands])
+    )
+    wide = shapely.union(
+        keep_clear, shapely.intersection(_buffer(lines, _OPEN_WATER_CLEARANCE_M), room)
+    )
+    # a sliver of room cut off from the tracks (behind a point of land) is not clearance
+    return shapely.union_all([p for p in shapely.get_parts(wide) if p.intersects(keep_clear)])
 
 
 def _track_lines(tracks: Sequence[np.ndarray]) -> BaseGeometry:

@@ -32,6 +32,8 @@ Guidance follows ArduPilot closely enough to matter for coverage:
   waypoint with a next one (a "fast waypoint") completes when the target reaches it, the last
   one once the boat is also within WP_RADIUS or past it. Calibrated against ArduRover SITL's
   track of the same mission (``../shared/sitl_records/rover_pond_flight``);
+* the vehicle starts facing its first leg, past a launch waypoint on the spot, as SITL does
+  (``../shared/sitl_records/README.md``);
 * NAV_TAKEOFF climbs straight ahead (plane), RTL goes home, NAV_LAND flies to the landing point
   and ends the flight, NAV_LOITER_UNLIM ends it on arrival (ArduPilot would circle there).
 
@@ -267,10 +269,10 @@ class SimVehicle:
         self.fence_breach: tuple[float, float, float, int, str] | None = None
         self._next_fence_check = 0.0
         self._returning: str | None = None  # RTL after a breach: where to
-        first = self._first_target(1)
+        first = self._first_leg_target()
         if start_heading_rad is not None:
             self.heading = start_heading_rad
-        elif first is not None and math.hypot(first[0] - self.x, first[1] - self.y) > 1e-6:
+        elif first is not None:
             self.heading = math.atan2(first[1] - self.y, first[0] - self.x)
         else:
             self.heading = 0.0
@@ -283,6 +285,16 @@ class SimVehicle:
             return self.home
         if item.is_global and (item.x != 0.0 or item.y != 0.0):
             return self._xy[item.seq]
+        return None
+
+    def _first_leg_target(self) -> tuple[float, float] | None:
+        """The first target away from the start: the vehicle starts facing its first leg, as
+        SITL does, not a launch waypoint on the spot (a boat's sortie begins at its site)."""
+        for it in self.items[1:]:
+            if is_nav(it) and it.command != MavCmd.NAV_TAKEOFF:
+                pos = self._position(it)
+                if pos is not None and math.hypot(pos[0] - self.x, pos[1] - self.y) > 0.5:
+                    return pos
         return None
 
     def _first_target(self, start: int) -> tuple[float, float] | None:

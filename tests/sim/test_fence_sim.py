@@ -16,6 +16,7 @@ from mission_planner.link import connect
 from mission_planner.mission import MavCmd
 from mission_planner.mission.files import mission_file_text
 from mission_planner.missions import MissionOptions, plan_missions
+from mission_planner.planner import plan
 from mission_planner.sim.fence_guard import FenceGuard
 from mission_planner.sim.mock_autopilot import FlightSim, MockAutopilot
 from mission_planner.sim.vehicle import SimParams, simulate
@@ -76,17 +77,26 @@ def test_a_planned_sortie_flies_inside_its_fence_with_the_clearance_reported(sor
     assert flown.fence_clearance_m is not None and flown.fence_clearance_m > 0.5
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known defect (README, Not built yet): the boat's turns are planned at exactly its "
-    "minimum radius, which the simulated boat (turning through a lag) overshoots by more than "
-    "the 2.5 m between path and fence: it breaches the fence at a U-turn between passes or "
-    "the turn onto the first one on 1 of the 3 sample sorties, and on 1-3 of 3-7 at 2-6 h",
-)
-def test_every_planned_sortie_flies_inside_its_fence(campaign):
-    result, sorties = campaign
-    breaches = [_flown(result, m, f).fence_breach for m, f in sorties]
-    assert breaches == [None] * len(sorties)
+@pytest.mark.parametrize(("radius", "headroom"), [(8.0, 0.0), (25.0, 0.1)])
+def test_every_sortie_flies_inside_its_fence(radius, headroom):
+    # 3 h sorties of the sample lake, flown by a boat that turns no tighter than `radius`:
+    # at the default 8 m radius with no headroom; a 25 m boat needs its turns planned 10 %
+    # wider (at 25 m one of five sorties breaches, bench/results/fence_flown.md)
+    result = plan(
+        SAMPLE,
+        swath_width=60,
+        turn_radius=radius * (1 + headroom),
+        iterations=300,
+        vehicle="boat",
+    )
+    options = MissionOptions(endurance_h=3.0, geofence=FenceOptions())
+    produced = plan_missions(result, options)
+    params = SimParams.for_vehicle("boat", turn_radius_m=radius)
+    for planned in produced.missions:
+        guard = _guard(result, produced.net.for_stem(planned.stem))
+        flown = simulate(planned.mission, params, result.area.from_lonlat_xy, fence=guard)
+        assert flown.completed and flown.fence_breach is None, planned.stem
+        assert flown.fence_clearance_m > 0
 
 
 @pytest.mark.parametrize("action", [2, 1])

@@ -50,6 +50,15 @@ def test_turn_rate_never_exceeds_speed_over_radius():
     assert track.completed
 
 
+def test_a_boat_starts_facing_its_first_leg_past_a_launch_waypoint_at_home():
+    # A sortie's first waypoint is its launch site, home itself: SITL starts facing the first
+    # leg (sitl_records README), so the boat must not start facing east and swing round.
+    mission = _line_mission([(0.0, 0.0), (0.0, -200.0)])
+    track = simulate(mission, SimParams.for_vehicle("boat"), PROJ.to_xy).track
+    assert track.heading_rad[0] == pytest.approx(-math.pi / 2)
+    assert np.abs(track.x_m).max() < 0.05
+
+
 def test_a_larger_acceptance_radius_cuts_corners_earlier():
     mission = _line_mission([(200.0, 0.0), (200.0, 200.0)])
     corner = np.array([200.0, 0.0])
