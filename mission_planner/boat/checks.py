@@ -1,7 +1,8 @@
 """The figures printed with every boat plan, computed from the path and the lake alone.
 
 Nothing here trusts the planner: the path is sampled every metre and each sample is tested
-against safe water (the lake less the shore margin) and measured to the real shoreline.
+against safe water (the lake less the shore margin), the samples of a straight whose whole
+line is inside by that one exact test, and measured to the real shoreline.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from shapely.geometry import MultiPolygon, Polygon
 from shapely.geometry.base import BaseGeometry
 
 from mission_planner.boat.water import Water
-from mission_planner.coverage.types import Path, Segment, sample_run
+from mission_planner.coverage.types import Path, Segment, Straight, sample_run_indexed
 
 __all__ = ["BoatChecks", "boat_checks", "inside_share", "map_samples", "min_shore_distance"]
 
@@ -70,13 +71,17 @@ def boat_checks(water: Water, paths: tuple[Path, ...], missed: BaseGeometry) -> 
 def inside_share(water: Water, paths: tuple[Path, ...]) -> tuple[float, tuple[float, float] | None]:
     """Share of the paths' 1 m samples inside the water's limit, and the first sample outside."""
 
-    def count(xy: np.ndarray) -> tuple[int, int, tuple[float, float] | None]:
-        ok = water.inside(xy)
+    def count(
+        xy: np.ndarray, segments: tuple[Segment, ...], on: np.ndarray
+    ) -> tuple[int, int, tuple[float, float] | None]:
+        ok = _straights_inside(water, segments)[on]  # every sample of such a straight is in
+        rest = np.flatnonzero(~ok)
+        ok[rest] = water.inside(xy[rest])
         outside = np.flatnonzero(~ok)
         first = (float(xy[outside[0], 0]), float(xy[outside[0], 1])) if len(outside) else None
         return int(ok.sum()), len(ok), first
 
-    counts = map_samples(count, paths, INSIDE_SPACING_M)
+    counts = _map_chunks(count, paths, INSIDE_SPACING_M)
     inside, total = sum(c[0] for c in counts), sum(c[1] for c in counts)
     first = next((c[2] for c in counts if c[2] is not None), None)
     return inside / total if total else 1.0, first
@@ -89,6 +94,15 @@ def map_samples(
     in path order, on a thread per CPU (numpy's sampling and shapely's tests release the GIL:
     2x on 2 cores). Chunks of about ``CHUNK_POINTS`` keep memory bounded on any survey
     (Saimaa's 164,000 km at 1 m is 164 million points: in one go, 16 GB)."""
+    return _map_chunks(lambda xy, _segments, _on: fn(xy), paths, spacing_m)
+
+
+def _map_chunks(
+    fn: Callable[[np.ndarray, tuple[Segment, ...], np.ndarray], T],
+    paths: tuple[Path, ...],
+    spacing_m: float,
+) -> list[T]:
+    """:func:`map_samples` with each chunk's segments and, per point, the segment it is on."""
     chunks = []
     for path in paths:
         segments = path.segments
@@ -101,11 +115,35 @@ def map_samples(
         chunks += [(segments[lo:hi], i > 0) for i, (lo, hi) in enumerate(itertools.pairwise(cuts))]
 
     def run(chunk: tuple[tuple[Segment, ...], bool]) -> T:
-        xy = sample_run(chunk[0], spacing_m)[:, :2]
-        return fn(xy[1:] if chunk[1] else xy)
+        poses, on = sample_run_indexed(chunk[0], spacing_m)
+        skip = 1 if chunk[1] else 0
+        return fn(poses[skip:, :2], chunk[0], on[skip:])
 
     with ThreadPoolExecutor(min(os.cpu_count() or 1, max(len(chunks), 1))) as pool:
         return list(pool.map(run, chunks))
+
+
+def _straights_inside(water: Water, segments: tuple[Segment, ...]) -> np.ndarray:
+    """Per segment: a straight whose whole line lies in the interior of safe water (one
+    prepared test instead of one a metre); arcs are False, to be tested point by point."""
+    inside = np.zeros(len(segments), dtype=bool)
+    straight = [k for k, seg in enumerate(segments) if isinstance(seg, Straight)]
+    if straight:
+        x, y, h, length = np.array(
+            [
+                (seg.start.x_m, seg.start.y_m, seg.start.heading_rad, seg.length_m)
+                for seg in (segments[k] for k in straight)
+            ]
+        ).T
+        ends = np.stack(
+            [
+                np.column_stack([x, y]),
+                np.column_stack([x + length * np.cos(h), y + length * np.sin(h)]),
+            ],
+            axis=1,
+        )
+        inside[straight] = shapely.contains_properly(water.safe, shapely.linestrings(ends))
+    return inside
 
 
 def min_shore_distance(lake: Polygon | MultiPolygon, xy: np.ndarray) -> float:

@@ -212,6 +212,14 @@ def sample_run(
     went on the per-segment calls), so this is vectorised over the segments.
     ``straights_whole``: a straight contributes its two ends only (a polyline of the run).
     """
+    return sample_run_indexed(segments, spacing_m, straights_whole=straights_whole)[0]
+
+
+def sample_run_indexed(
+    segments: Sequence[Segment], spacing_m: float, *, straights_whole: bool = False
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`sample_run`, and for each pose the index of the segment it lies on (a shared
+    end belongs to the segment it ends)."""
     rows = np.array([_sample_row(s) for s in segments], dtype=float).reshape(-1, 6)
     x0, y0, h0, length, radius, turn = rows.T
     steps = np.maximum(1, np.ceil(length / spacing_m)).astype(np.int64)
@@ -229,7 +237,7 @@ def sample_run(
     phi = np.where(arc, h + d * s / np.where(arc, r, 1.0), h)
     x = np.where(arc, x0[seg] - d * r * np.sin(h) + d * r * np.sin(phi), x0[seg] + s * np.cos(h))
     y = np.where(arc, y0[seg] + d * r * np.cos(h) - d * r * np.cos(phi), y0[seg] + s * np.sin(h))
-    return np.stack([x, y, phi], axis=-1)
+    return np.stack([x, y, phi], axis=-1), seg
 
 
 def _sample_row(seg: Segment) -> tuple[float, ...]:

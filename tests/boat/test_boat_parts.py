@@ -143,3 +143,23 @@ def test_the_checks_sample_a_path_in_chunks_exactly_as_in_one_go(monkeypatch):
     chunked = checks.map_samples(lambda xy: xy, paths, 1.0)
     assert len(chunked) > 20
     np.testing.assert_array_equal(np.concatenate(chunked), whole)
+
+
+def test_the_inside_share_tests_straights_whole_and_counts_every_sample_as_one_by_one():
+    # a path that leaves safe water on a straight and on an arc: the straights found inside
+    # by one test each must give the same count, and the same first sample outside, as
+    # testing every sample
+    from mission_planner.boat.checks import INSIDE_SPACING_M, inside_share
+    from mission_planner.coverage.types import Pose, Straight
+
+    water = make_water(box(0, 0, 400, 300), 5.0, 8.0, 40.0, (200.0, 150.0))
+    out = Straight(Pose(50.0, 150.0, math.pi / 2), 200.0, TRANSIT)  # to y = 350: 55 m outside
+    back = Arc(out.end, 20.0, -1, math.pi, TRANSIT)
+    home = Straight(back.end, 250.0, COVERAGE)
+    inside_run = Straight(Pose(100.0, 100.0, 0.0), 200.0, COVERAGE)
+    paths = (Path((inside_run,)), Path((out, back, home)))
+    share, first = inside_share(water, paths)
+    samples = np.concatenate([line[:, :2] for p in paths for line in p.sample(INSIDE_SPACING_M)])
+    ok = water.inside(samples)
+    assert 0.5 < share < 1.0 and share == pytest.approx(ok.mean(), abs=1e-12)
+    assert first == tuple(samples[np.flatnonzero(~ok)[0]])
