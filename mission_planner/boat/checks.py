@@ -71,10 +71,14 @@ def boat_checks(water: Water, paths: tuple[Path, ...], missed: BaseGeometry) -> 
 def inside_share(water: Water, paths: tuple[Path, ...]) -> tuple[float, tuple[float, float] | None]:
     """Share of the paths' 1 m samples inside the water's limit, and the first sample outside."""
 
+    # tested here, not in the threads: GEOS builds a prepared geometry's index on first use,
+    # and two threads doing so at once crash the process
+    whole = [_straights_inside(water, p.segments) for p in paths]
+
     def count(
-        xy: np.ndarray, segments: tuple[Segment, ...], on: np.ndarray
+        xy: np.ndarray, path: int, on: np.ndarray
     ) -> tuple[int, int, tuple[float, float] | None]:
-        ok = _straights_inside(water, segments)[on]  # every sample of such a straight is in
+        ok = whole[path][on]  # every sample of such a straight is inside
         rest = np.flatnonzero(~ok)
         ok[rest] = water.inside(xy[rest])
         outside = np.flatnonzero(~ok)
@@ -94,17 +98,16 @@ def map_samples(
     in path order, on a thread per CPU (numpy's sampling and shapely's tests release the GIL:
     2x on 2 cores). Chunks of about ``CHUNK_POINTS`` keep memory bounded on any survey
     (Saimaa's 164,000 km at 1 m is 164 million points: in one go, 16 GB)."""
-    return _map_chunks(lambda xy, _segments, _on: fn(xy), paths, spacing_m)
+    return _map_chunks(lambda xy, _path, _on: fn(xy), paths, spacing_m)
 
 
 def _map_chunks(
-    fn: Callable[[np.ndarray, tuple[Segment, ...], np.ndarray], T],
-    paths: tuple[Path, ...],
-    spacing_m: float,
+    fn: Callable[[np.ndarray, int, np.ndarray], T], paths: tuple[Path, ...], spacing_m: float
 ) -> list[T]:
-    """:func:`map_samples` with each chunk's segments and, per point, the segment it is on."""
+    """:func:`map_samples` with, per chunk, its path's index and, per point, the index in
+    that path of the segment it is on."""
     chunks = []
-    for path in paths:
+    for k, path in enumerate(paths):
         segments = path.segments
         if not segments:
             continue
@@ -112,12 +115,13 @@ def _map_chunks(
         bounds = np.searchsorted(reach, np.arange(CHUNK_POINTS, reach[-1], CHUNK_POINTS))
         cuts = np.unique(np.r_[0, bounds + 1, len(segments)].clip(0, len(segments)))
         # a later chunk's first point is the end of the chunk before
-        chunks += [(segments[lo:hi], i > 0) for i, (lo, hi) in enumerate(itertools.pairwise(cuts))]
+        chunks += [(k, lo, hi, i > 0) for i, (lo, hi) in enumerate(itertools.pairwise(cuts))]
 
-    def run(chunk: tuple[tuple[Segment, ...], bool]) -> T:
-        poses, on = sample_run_indexed(chunk[0], spacing_m)
-        skip = 1 if chunk[1] else 0
-        return fn(poses[skip:, :2], chunk[0], on[skip:])
+    def run(chunk: tuple[int, int, int, bool]) -> T:
+        k, lo, hi, later = chunk
+        poses, on = sample_run_indexed(paths[k].segments[lo:hi], spacing_m)
+        skip = 1 if later else 0
+        return fn(poses[skip:, :2], k, lo + on[skip:])
 
     with ThreadPoolExecutor(min(os.cpu_count() or 1, max(len(chunks), 1))) as pool:
         return list(pool.map(run, chunks))

@@ -163,3 +163,33 @@ def test_the_inside_share_tests_straights_whole_and_counts_every_sample_as_one_b
     ok = water.inside(samples)
     assert 0.5 < share < 1.0 and share == pytest.approx(ok.mean(), abs=1e-12)
     assert first == tuple(samples[np.flatnonzero(~ok)[0]])
+
+
+def test_the_inside_share_in_many_chunks_on_threads_is_the_share_of_every_sample(monkeypatch):
+    from mission_planner.boat import checks
+    from tests.conftest import sample_boat_plan
+
+    result = sample_boat_plan()
+    water = make_water(result.area.polygon, 20.0, 25.0, 60.0, None)  # 15 m more than planned
+    whole = np.concatenate([line[:, :2] for p in result.paths for line in p.sample(1.0)])
+    monkeypatch.setattr(checks, "CHUNK_POINTS", 997)  # dozens of chunks, on every core
+    share, first = checks.inside_share(water, result.paths)
+    ok = water.inside(whole)
+    assert 0.9 < share < 1.0 and share == pytest.approx(ok.mean(), abs=1e-12)
+    assert first == tuple(whole[np.flatnonzero(~ok)[0]])
+
+
+def test_each_chunk_sample_is_told_the_segment_it_lies_on(monkeypatch):
+    from mission_planner.boat import checks
+    from tests.conftest import sample_boat_plan
+
+    paths = sample_boat_plan().paths
+    monkeypatch.setattr(checks, "CHUNK_POINTS", 997)
+    for xy, k, on in checks._map_chunks(lambda xy, k, on: (xy, k, on), paths, 1.0):
+        segments = paths[k].segments
+        for seg in {int(i) for i in on}:
+            mine = xy[on == seg]
+            line = shapely.LineString(
+                segments[seg].pose_at(np.linspace(0, segments[seg].length_m, 200))[:, :2]
+            )
+            assert shapely.distance(line, shapely.points(mine)).max() < 0.05
