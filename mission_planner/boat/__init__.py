@@ -10,6 +10,7 @@ transit the tour uses as a path that stays in the water. :mod:`.checks` measures
 from __future__ import annotations
 
 import dataclasses
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -69,23 +70,30 @@ def layout_boat(
     """Water, straight passes and shoreline passes of a boat plan (all in metres)."""
     water = make_water(lake, shore_margin_m, turn_radius_m, swath_width_m, launch_xy)
     rings = ring_count(swath_width_m, turn_radius_m, shore_margin_m)
-    inner = inner_region(water.working, swath_width_m, turn_radius_m, shore_margin_m)
-    inner = inner.simplify(_SIMPLIFY_SWATHS * swath_width_m)
-    parts = [g for g in shapely.get_parts(inner) if isinstance(g, Polygon) and g.area > 0]
-    cells = decompose(MultiPolygon(parts), sweep_angle_rad) if parts else []
-    straight = make_passes(cells, swath_width_m) if cells else []
-    shore = shoreline_passes(
-        water.working, swath_width_m, turn_radius_m, rings, shore_margin_m, len(straight)
-    )
+    # the shoreline rings, the reachable lake and the straight passes need only the water:
+    # GEOS releases the GIL, so on threads (Hartwell: 10.5 s -> 7.0 s on 2 cores). The curved
+    # passes are numbered from 0 here and renumbered once checked (_inside_safe_water).
+    with ThreadPoolExecutor(2) as pool:
+        shore_job = pool.submit(
+            shoreline_passes, water.working, swath_width_m, turn_radius_m, rings, shore_margin_m, 0
+        )
+        reachable_job = pool.submit(lambda: water.reachable_lake)
+        inner = inner_region(water.working, swath_width_m, turn_radius_m, shore_margin_m)
+        inner = inner.simplify(_SIMPLIFY_SWATHS * swath_width_m)
+        parts = [g for g in shapely.get_parts(inner) if isinstance(g, Polygon) and g.area > 0]
+        cells = decompose(MultiPolygon(parts), sweep_angle_rad) if parts else []
+        straight = make_passes(cells, swath_width_m) if cells else []
+        shore = shore_job.result()
+        reachable = reachable_job.result()
     covered = _strips(straight + shore, swath_width_m)
     pockets = pocket_passes(
         water.working,
-        water.reachable_lake,
+        reachable,
         covered,
         swath_width_m,
         turn_radius_m,
         shore_margin_m,
-        len(straight) + len(shore),
+        len(shore),
     )
     curved = _inside_safe_water(shore + pockets, water, len(straight))
     return BoatLayout(water, cells, straight + curved, len(straight), rings)
