@@ -461,7 +461,8 @@ def _upload_safety_net(
             )
             return 1
         checked = "verified by read-back" if report.verified else "NOT verified (--no-verify)"
-        _say(args, f"uploaded the {name} from {where[name]}: {report.items} items, {checked}")
+        count = f"{report.items} item{'' if report.items == 1 else 's'}"
+        _say(args, f"uploaded the {name} from {where[name]}: {count}, {checked}")
     return 0
 
 
