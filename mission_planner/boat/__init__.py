@@ -20,7 +20,9 @@ from shapely.geometry import MultiPolygon, Polygon
 from mission_planner.boat.checks import BoatChecks, boat_checks
 from mission_planner.boat.shoreline import (
     inner_region,
+    pocket_offsets,
     pocket_passes,
+    pocket_rings,
     ring_count,
     shoreline_passes,
 )
@@ -70,14 +72,18 @@ def layout_boat(
     """Water, straight passes and shoreline passes of a boat plan (all in metres)."""
     water = make_water(lake, shore_margin_m, turn_radius_m, swath_width_m, launch_xy)
     rings = ring_count(swath_width_m, turn_radius_m, shore_margin_m)
-    # the shoreline rings, the reachable lake and the straight passes need only the water:
-    # GEOS releases the GIL, so on threads (Hartwell: 10.5 s -> 7.0 s on 2 cores). The curved
-    # passes are numbered from 0 here and renumbered once checked (_inside_safe_water).
+    # the shoreline rings, the reachable lake, the pocket passes' rings and the straight passes
+    # need only the water: GEOS releases the GIL, so on threads. The curved passes are
+    # numbered from 0 here and renumbered once checked (_inside_safe_water).
     with ThreadPoolExecutor(2) as pool:
         shore_job = pool.submit(
             shoreline_passes, water.working, swath_width_m, turn_radius_m, rings, shore_margin_m, 0
         )
         reachable_job = pool.submit(lambda: water.reachable_lake)
+        ring_jobs = [
+            pool.submit(pocket_rings, water.working, offset, turn_radius_m)
+            for offset in pocket_offsets(swath_width_m, turn_radius_m, shore_margin_m)
+        ]
         inner = inner_region(water.working, swath_width_m, turn_radius_m, shore_margin_m)
         inner = inner.simplify(_SIMPLIFY_SWATHS * swath_width_m)
         parts = [g for g in shapely.get_parts(inner) if isinstance(g, Polygon) and g.area > 0]
@@ -85,6 +91,7 @@ def layout_boat(
         straight = make_passes(cells, swath_width_m) if cells else []
         shore = shore_job.result()
         reachable = reachable_job.result()
+        rings_ahead = [job.result() for job in ring_jobs]
     covered = _strips(straight + shore, swath_width_m)
     pockets = pocket_passes(
         water.working,
@@ -94,6 +101,7 @@ def layout_boat(
         turn_radius_m,
         shore_margin_m,
         len(shore),
+        rings_ahead,
     )
     curved = _inside_safe_water(shore + pockets, water, len(straight))
     return BoatLayout(water, cells, straight + curved, len(straight), rings)

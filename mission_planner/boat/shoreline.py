@@ -11,6 +11,7 @@ pass like any other, drivable both ways: the tour decides when to drive it.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import shapely
 from shapely.geometry import MultiPolygon, Polygon
@@ -24,7 +25,9 @@ __all__ = [
     "CHUNK_SWATHS",
     "SHORELINE_CELL",
     "inner_region",
+    "pocket_offsets",
     "pocket_passes",
+    "pocket_rings",
     "ring_count",
     "shoreline_passes",
     "split_route",
@@ -126,6 +129,26 @@ def _curved_pass(index: int, route: tuple[Segment, ...], swath_width_m: float) -
     )
 
 
+def pocket_offsets(
+    swath_width_m: float, turn_radius_m: float, shore_margin_m: float
+) -> list[float]:
+    """The ring offsets :func:`pocket_passes` tries in turn: half the first shoreline ring's,
+    a quarter..., down to two turning clearances."""
+    closest = _POCKET_CLEARANCES * clearance_radius(turn_radius_m)
+    offset = ring_offset(0, swath_width_m, turn_radius_m, shore_margin_m)
+    offsets = []
+    while offset > closest:
+        offset = max(offset / 2, closest)
+        offsets.append(offset)
+    return offsets
+
+
+def pocket_rings(working: Polygon | MultiPolygon, offset_m: float, turn_radius_m: float) -> list:
+    """The rings of one of the :func:`pocket_offsets` (whole-water buffers: the costly part,
+    which needs nothing but the water, so a caller may build them ahead)."""
+    return _offset_rings(working, offset_m, clearance_radius(turn_radius_m))
+
+
 def pocket_passes(
     working: Polygon | MultiPolygon,
     reachable: Polygon | MultiPolygon,
@@ -134,6 +157,7 @@ def pocket_passes(
     turn_radius_m: float,
     shore_margin_m: float,
     first_index: int,
+    rings: Sequence[list] | None = None,
 ) -> list[Pass]:
     """Passes into the arms and coves the rings do not reach: rings closer to the shore, clipped.
 
@@ -142,18 +166,19 @@ def pocket_passes(
     boat room to turn where a pass ends) can; the parts of
     them that run through water still uncovered become open passes: each goes up one side of
     the arm, rounds its head at no less than the turn radius, and comes back down the other.
+    ``rings``: :func:`pocket_rings` at each of the :func:`pocket_offsets`, if built ahead.
     """
     clearance = clearance_radius(turn_radius_m)
-    closest = _POCKET_CLEARANCES * clearance
     shortest = min(swath_width_m, _POCKET_MIN_CLEARANCES * clearance)  # a cove's in and out
-    offset = ring_offset(0, swath_width_m, turn_radius_m, shore_margin_m)
     passes: list[Pass] = []
     gaps = _gaps(reachable, covered, swath_width_m)
-    while offset > closest and not gaps.is_empty:
-        offset = max(offset / 2, closest)
+    for level, offset in enumerate(pocket_offsets(swath_width_m, turn_radius_m, shore_margin_m)):
+        if gaps.is_empty:
+            break
         near = gaps.buffer(swath_width_m / 2, _QUAD_SEGS)
         new_lines = []
-        for ring in _offset_rings(working, offset, clearance):
+        here = rings[level] if rings is not None else pocket_rings(working, offset, turn_radius_m)
+        for ring in here:
             for piece in shapely.get_parts(ring.intersection(near)):
                 if piece.geom_type != "LineString" or piece.length < shortest:
                     continue
