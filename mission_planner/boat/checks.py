@@ -30,6 +30,7 @@ INSIDE_SPACING_M = 1.0
 DISTANCE_SPACING_M = 5.0
 #: The closest approach is searched first among the samples this near the shore (metres).
 NEAR_SHORE_M = 50.0
+_DEEP_QUAD_SEGS = 8
 #: Points sampled and tested at a time (per thread).
 CHUNK_POINTS = 2_000_000
 
@@ -54,8 +55,10 @@ def boat_checks(water: Water, paths: tuple[Path, ...], missed: BaseGeometry) -> 
     """
     inside, first = inside_share(water, paths)
     shore = _shore_edges(water.lake)
+    deep = _deep_water(water.lake)
     closest = min(
-        map_samples(lambda xy: _nearest(shore, xy), paths, DISTANCE_SPACING_M), default=np.inf
+        map_samples(lambda xy: _nearest(shore, xy, deep), paths, DISTANCE_SPACING_M),
+        default=np.inf,
     )
     reachable = water.reachable_lake
     missed_here = shapely.intersection(missed, reachable).area
@@ -164,19 +167,30 @@ def _shore_edges(lake: Polygon | MultiPolygon) -> shapely.STRtree:
     return shapely.STRtree(edges)
 
 
-def _nearest(tree: shapely.STRtree, xy: np.ndarray) -> float:
+def _deep_water(lake: Polygon | MultiPolygon) -> BaseGeometry:
+    """Water farther than ``NEAR_SHORE_M`` from every shore, prepared (and used once here:
+    the sample threads then share its index). Shrunk a metre more: the buffer's arcs are
+    chords, a quarter of a metre inside the true offset at most."""
+    deep = lake.buffer(-(NEAR_SHORE_M + 1.0), _DEEP_QUAD_SEGS)
+    shapely.prepare(deep)
+    shapely.contains_xy(deep, 0.0, 0.0)
+    return deep
+
+
+def _nearest(tree: shapely.STRtree, xy: np.ndarray, deep: BaseGeometry | None = None) -> float:
     """Closest approach of the points (n, 2) to the indexed edges.
 
     The points within ``NEAR_SHORE_M`` of an edge are searched first: the index then prunes
     every point far out on the water, most of a path (on Lake Murray's outline, 3.6 s -> 0.8 s
-    for 426,000 points). Only when none is that close are all searched without a bound.
+    for 426,000 points), and points in ``deep`` water (:func:`_deep_water`) are not searched
+    at all. Only when none is that close are all searched without a bound.
     """
     if len(xy) == 0:
         return np.inf
-    points = shapely.points(xy)
+    near = xy if deep is None else xy[~shapely.contains_xy(deep, xy[:, 0], xy[:, 1])]
     _, dist = tree.query_nearest(
-        points, return_distance=True, all_matches=False, max_distance=NEAR_SHORE_M
+        shapely.points(near), return_distance=True, all_matches=False, max_distance=NEAR_SHORE_M
     )
     if len(dist) == 0:
-        _, dist = tree.query_nearest(points, return_distance=True, all_matches=False)
+        _, dist = tree.query_nearest(shapely.points(xy), return_distance=True, all_matches=False)
     return float(np.min(dist))

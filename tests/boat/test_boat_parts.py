@@ -193,3 +193,17 @@ def test_each_chunk_sample_is_told_the_segment_it_lies_on(monkeypatch):
                 segments[seg].pose_at(np.linspace(0, segments[seg].length_m, 200))[:, :2]
             )
             assert shapely.distance(line, shapely.points(mine)).max() < 0.05
+
+
+def test_the_closest_approach_skips_deep_water_and_finds_the_same_distance():
+    from mission_planner.boat import checks
+
+    lake = box(0, 0, 1000, 600).difference(box(450, 250, 550, 350))  # an island
+    shore = checks._shore_edges(lake)
+    deep = checks._deep_water(lake)
+    xy = np.random.default_rng(3).uniform((1, 1), (999, 599), (5000, 2))
+    xy = xy[shapely.contains_xy(lake, xy[:, 0], xy[:, 1])]
+    assert (~shapely.contains_xy(deep, xy[:, 0], xy[:, 1])).sum() < len(xy) / 2  # it skips
+    far_out = np.array([[200.0, 300.0], [800.0, 300.0]])  # none within 50 m: the fallback
+    for points in (xy, far_out):
+        assert checks._nearest(shore, points, deep) == checks._nearest(shore, points)
