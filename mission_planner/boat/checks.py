@@ -30,6 +30,7 @@ INSIDE_SPACING_M = 1.0
 DISTANCE_SPACING_M = 5.0
 #: The closest approach is searched first among the samples this near the shore (metres).
 NEAR_SHORE_M = 50.0
+#: Segments a quarter circle of the deep-water buffer (its chords stray 0.25 m at 51 m).
 _DEEP_QUAD_SEGS = 8
 #: Points sampled and tested at a time (per thread).
 CHUNK_POINTS = 2_000_000
