@@ -172,7 +172,8 @@ def pocket_passes(
     shortest = min(swath_width_m, _POCKET_MIN_CLEARANCES * clearance)  # a cove's in and out
     passes: list[Pass] = []
     gaps = _gaps(reachable, covered, swath_width_m)
-    for level, offset in enumerate(pocket_offsets(swath_width_m, turn_radius_m, shore_margin_m)):
+    offsets = pocket_offsets(swath_width_m, turn_radius_m, shore_margin_m)
+    for level, offset in enumerate(offsets):
         if gaps.is_empty:
             break
         near = gaps.buffer(swath_width_m / 2, _QUAD_SEGS)
@@ -188,7 +189,7 @@ def pocket_passes(
                     continue
                 passes.append(_curved_pass(first_index + len(passes), route, swath_width_m))
                 new_lines.append(piece)
-        if new_lines:
+        if new_lines and level < len(offsets) - 1:  # the gaps left matter to a next level only
             strips = buffer_lines(new_lines, swath_width_m / 2, _QUAD_SEGS)
             covered = covered.union(strips)
             gaps = _gaps(reachable, covered, swath_width_m)
