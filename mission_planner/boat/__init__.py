@@ -91,17 +91,10 @@ def layout_boat(
         straight = make_passes(cells, swath_width_m) if cells else []
         shore = shore_job.result()
         reachable = reachable_job.result()
-        rings_ahead = [job.result() for job in ring_jobs]
+        pocket_rings_ahead = [job.result() for job in ring_jobs]
     covered = _strips(straight + shore, swath_width_m)
     pockets = pocket_passes(
-        water.working,
-        reachable,
-        covered,
-        swath_width_m,
-        turn_radius_m,
-        shore_margin_m,
-        len(shore),
-        rings_ahead,
+        pocket_rings_ahead, reachable, covered, swath_width_m, turn_radius_m, len(shore)
     )
     curved = _inside_safe_water(shore + pockets, water, len(straight))
     return BoatLayout(water, cells, straight + curved, len(straight), rings)

@@ -150,14 +150,12 @@ def pocket_rings(working: Polygon | MultiPolygon, offset_m: float, turn_radius_m
 
 
 def pocket_passes(
-    working: Polygon | MultiPolygon,
+    rings: Sequence[list],
     reachable: Polygon | MultiPolygon,
     covered: Polygon | MultiPolygon,
     swath_width_m: float,
     turn_radius_m: float,
-    shore_margin_m: float,
     first_index: int,
-    rings: Sequence[list] | None = None,
 ) -> list[Pass]:
     """Passes into the arms and coves the rings do not reach: rings closer to the shore, clipped.
 
@@ -166,19 +164,18 @@ def pocket_passes(
     boat room to turn where a pass ends) can; the parts of
     them that run through water still uncovered become open passes: each goes up one side of
     the arm, rounds its head at no less than the turn radius, and comes back down the other.
-    ``rings``: :func:`pocket_rings` at each of the :func:`pocket_offsets`, if built ahead.
+    ``rings``: :func:`pocket_rings` at each of the :func:`pocket_offsets`, in order (the
+    costly part, built ahead by the caller).
     """
     clearance = clearance_radius(turn_radius_m)
     shortest = min(swath_width_m, _POCKET_MIN_CLEARANCES * clearance)  # a cove's in and out
     passes: list[Pass] = []
     gaps = _gaps(reachable, covered, swath_width_m)
-    offsets = pocket_offsets(swath_width_m, turn_radius_m, shore_margin_m)
-    for level, offset in enumerate(offsets):
+    for level, here in enumerate(rings):
         if gaps.is_empty:
             break
         near = gaps.buffer(swath_width_m / 2, _QUAD_SEGS)
         new_lines = []
-        here = rings[level] if rings is not None else pocket_rings(working, offset, turn_radius_m)
         for ring in here:
             for piece in shapely.get_parts(ring.intersection(near)):
                 if piece.geom_type != "LineString" or piece.length < shortest:
@@ -189,7 +186,7 @@ def pocket_passes(
                     continue
                 passes.append(_curved_pass(first_index + len(passes), route, swath_width_m))
                 new_lines.append(piece)
-        if new_lines and level < len(offsets) - 1:  # the gaps left matter to a next level only
+        if new_lines and level < len(rings) - 1:  # the gaps left matter to a next level only
             strips = buffer_lines(new_lines, swath_width_m / 2, _QUAD_SEGS)
             covered = covered.union(strips)
             gaps = _gaps(reachable, covered, swath_width_m)

@@ -46,7 +46,7 @@ value only.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -290,20 +290,19 @@ class SimVehicle:
     def _first_leg_target(self) -> tuple[float, float] | None:
         """The first target away from the start: the vehicle starts facing its first leg, as
         SITL does, not a launch waypoint on the spot (a boat's sortie begins at its site)."""
-        for it in self.items[1:]:
-            if is_nav(it) and it.command != MavCmd.NAV_TAKEOFF:
-                pos = self._position(it)
-                if pos is not None and math.hypot(pos[0] - self.x, pos[1] - self.y) > 0.5:
-                    return pos
-        return None
+        here = (self.x, self.y)
+        return next((p for p in self._targets(1) if math.dist(p, here) > 0.5), None)
 
     def _first_target(self, start: int) -> tuple[float, float] | None:
+        return next(self._targets(start), None)
+
+    def _targets(self, start: int) -> Iterator[tuple[float, float]]:
+        """The positioned NAV targets from item ``start`` on (take-offs have none)."""
         for it in self.items[start:]:
             if is_nav(it) and it.command != MavCmd.NAV_TAKEOFF:
                 pos = self._position(it)
                 if pos is not None:
-                    return pos
-        return None
+                    yield pos
 
     def _start_from(self, index: int) -> None:
         """Run DO commands from ``index`` up to the next NAV command, and start that one."""
