@@ -85,6 +85,8 @@ def split_mission(
         return items, mission_length_m(items)
 
     def fits(a: int, b: int) -> list[MissionItem] | None:
+        if b - a >= limit:  # home and vertices a + 1..b are items: too many, not built
+            return None  # (a whole reservoir's path can hold more than MAVLink's 65,536)
         items, length = build(a, b)
         if len(items) > limit:
             return None

@@ -130,3 +130,13 @@ def test_impossible_limits_are_refused_with_the_reason():
             build_mission(path, PROJ.to_lonlat, PROFILES["boat"], home_lonlat=PROJ.origin)
         )
     )
+
+
+def test_a_path_of_more_waypoints_than_mavlink_numbers_still_splits():
+    """A whole reservoir's path can have more than 65,536 waypoints: the split must not build
+    it as one mission first (a MissionItem's seq is 0..65535; it raised ValueError)."""
+    prof = get_profile("boat")
+    path = lawnmower_path(9500, length_m=20.0)
+    sorties = split_mission(path, PROJ.to_lonlat, prof, home_lonlat=PROJ.origin, max_items=655)
+    assert sum(len(_waypoints(s)) for s in sorties) > 65536
+    assert all(len(s.items) <= 655 for s in sorties)
