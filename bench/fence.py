@@ -3,7 +3,7 @@ the clearance from every mission's track to its fence (an independent check), wa
 
     python bench/fence.py [--lakes sample_lake,lake_monticello_sc,...] [--time-limit S]
                           [--swath 60] [--endurance 4] [--sites 1] [--timeout 1800]
-                          [--iterations N]
+                          [--iterations N] [--sd-kb KB]
                           [--name fence]
 
 Per lake, one boat plan at --swath (60 m), 8 m turn radius, 5 m shore margin (fresh process),
@@ -12,7 +12,9 @@ ArduPilot's 84-point (672-byte) fence storage: sorties whose fence does not fit 
 (columns "sorties" without and with the fence, and the campaign's km both ways). The check
 reads only what goes to the autopilot: the fence zones in degrees and the mission items
 (``geofence.check``). "given up" is the share of the lake outside every fence's free water
-(inside the inclusion, outside the exclusions). Writes bench/results/<--name>.json/.md.
+(inside the inclusion, outside the exclusions). ``--sd-kb 0,1,...``: a row per fence storage,
+0 the internal 672 bytes, K a microSD file of K KB (BRD_SD_FENCE, ``--fence-sd-kb``), all
+from one plan. Writes bench/results/<--name>.json/.md.
 """
 
 from __future__ import annotations
@@ -32,11 +34,10 @@ def _one(
     endurance_h: float,
     sites: int,
     iterations: int | None = None,
+    sd_kbs: tuple[int, ...] = (0,),
 ) -> dict:
-    import shapely
-
-    from mission_planner.geofence import FenceOptions
-    from mission_planner.geofence.check import check_fence
+    """One plan of ``lake``, its sorties without a fence, then a row per fence storage
+    (``sd_kbs``: 0 the internal 672 bytes, else a microSD file of that many KB)."""
     from mission_planner.missions import MissionOptions, plan_missions
     from mission_planner.planner import plan
 
@@ -57,9 +58,31 @@ def _one(
     )
     launches = shore_sites(result.area, result.passes, sites) if sites > 1 else None
     bare = plan_missions(result, MissionOptions(endurance_h=endurance_h, launches=launches))
+    plan_s = time.perf_counter() - t0
+    head = {
+        "lake": lake,
+        "swath_m": swath_m,
+        "sites": sites,
+        "sorties_bare": len(bare.missions),
+        "km_bare": sum(_km(m.mission) for m in bare.missions),
+        "plan_s": plan_s,
+    }
+    return {"rows": [head | _fenced(result, endurance_h, launches, kb or None) for kb in sd_kbs]}
+
+
+def _fenced(result: object, endurance_h: float, launches: object, sd_kb: int | None) -> dict:
+    """The missions again with the fence (and its re-cut), and the fence's figures."""
+    import shapely
+
+    from mission_planner.geofence import FenceOptions
+    from mission_planner.geofence.check import check_fence
+    from mission_planner.missions import MissionOptions, plan_missions
+
     t1 = time.perf_counter()
     options = MissionOptions(
-        endurance_h=endurance_h, launches=launches, geofence=FenceOptions(fence_margin_m=2.5)
+        endurance_h=endurance_h,
+        launches=launches,
+        geofence=FenceOptions(fence_margin_m=2.5, sd_fence_kb=sd_kb),
     )
     produced = plan_missions(result, options)
     t2 = time.perf_counter()
@@ -82,12 +105,9 @@ def _one(
     kept = shapely.union_all(free).intersection(result.area.polygon).area if free else 0.0
     points = [s.fence.item_count for s in net.sets]
     return {
-        "lake": lake,
-        "swath_m": swath_m,
-        "sites": sites,
-        "sorties_bare": len(bare.missions),
+        "sd_kb": sd_kb or 0,
+        "budget": net.budget_points,
         "missions": len(produced.missions),
-        "km_bare": sum(_km(m.mission) for m in bare.missions),
         "km": sum(_km(m.mission) for m in produced.missions),
         "fences": "one" if not net.per_mission else "per mission",
         "fenced": len(net.sets),
@@ -105,7 +125,6 @@ def _one(
         "given_up": 1 - kept / lake_area,
         "rally_points": sum(len(s.rally) for s in net.sets),
         "rally_reach_min": min((s.rally_reach_fraction for s in net.sets), default=float("nan")),
-        "plan_s": t1 - t0,
         "fence_s": t2 - t1,  # the missions again, with the fence and its re-cut
     }
 
@@ -128,10 +147,16 @@ def main() -> None:
     ap.add_argument("--name", default="fence")
     ap.add_argument("--sites", type=int, default=1, help="k-means launch sites (1: the start)")
     ap.add_argument("--timeout", type=float, default=1800, help="seconds per lake")
+    ap.add_argument(
+        "--sd-kb",
+        default="0",
+        help="fence storages, comma-separated: 0 the internal 672 bytes, K a microSD file of "
+        "K KB (BRD_SD_FENCE); one plan serves them all",
+    )
     args = ap.parse_args()
     rows = []
     for lake in args.lakes.split(","):
-        row = in_fresh_process(
+        found = in_fresh_process(
             _one,
             lake,
             args.time_limit,
@@ -139,11 +164,14 @@ def main() -> None:
             args.endurance,
             args.sites,
             args.iterations,
+            tuple(int(k) for k in args.sd_kb.split(",")),
             timeout_s=args.timeout,
         )
-        row.setdefault("lake", lake)
-        print(row, flush=True)
-        rows.append(row)
+        for row in found.get("rows", [found]):  # no rows: the error
+            row.setdefault("lake", lake)
+            row.setdefault("peak_rss_mb", found.get("peak_rss_mb"))
+            print(row, flush=True)
+            rows.append(row)
         _write(args.name, rows)  # after every lake: a long bench keeps what it measured
 
 
@@ -154,6 +182,7 @@ def _write(name: str, rows: list[dict]) -> None:
             ("lake", "lake", ""),
             ("swath_m", "swath m", ".0f"),
             ("sites", "sites", ""),
+            ("budget", "fence points", ""),
             ("sorties_bare", "sorties, no fence", ""),
             ("missions", "sorties, fenced", ""),
             ("km_bare", "km, no fence", ".1f"),

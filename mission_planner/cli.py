@@ -7,6 +7,7 @@ import contextlib
 import dataclasses
 import fnmatch
 import json
+import math
 import sys
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
@@ -23,7 +24,11 @@ from mission_planner.coverage.types import FINISHES
 from mission_planner.defaults import CLUSTERING, DEFAULT_SHORE_MARGIN_M
 from mission_planner.errors import InvalidOption, MissionPlannerError
 from mission_planner.mission import MISSION_SUFFIXES, mission_file_text
-from mission_planner.mission.geofence import RALLY_MAX_POINTS
+from mission_planner.mission.geofence import (
+    FENCE_STORAGE_BYTES,
+    MAX_POLYGON_VERTICES,
+    RALLY_MAX_POINTS,
+)
 from mission_planner.summary import (
     BoatFigures,
     CampaignFigures,
@@ -289,6 +294,14 @@ def _add_geofence_options(p: argparse.ArgumentParser) -> None:
         "with 16 KB storage or more; more with BRD_SD_FENCE); a fence over it is an error",
     )
     p.add_argument(
+        "--fence-sd-kb",
+        type=int,
+        default=None,
+        metavar="KB",
+        help="the vehicle keeps its fence on its microSD card, BRD_SD_FENCE KB (1 KB: 128 "
+        "points, 2 KB: 256); fence.param then recommends it; a fence over it is an error",
+    )
+    p.add_argument(
         "--rally-points",
         type=int,
         default=RALLY_MAX_POINTS,
@@ -475,7 +488,7 @@ def _add_net_files(outputs: OutputSet, net: SafetyNet, vehicle: str) -> None:
         outputs.add(f"{prefix}fence.waypoints", items_waypoints_text(fenced.fence.mission_items()))
         outputs.add(f"{prefix}rally.waypoints", items_waypoints_text(rally_items(fenced.rally)))
     if net.sets:
-        outputs.add("fence.param", parameter_file_text(vehicle))
+        outputs.add("fence.param", parameter_file_text(vehicle, net.sd_fence_kb))
 
 
 #: Mission files of an earlier run that --overwrite removes when this run does not write them.
@@ -610,7 +623,13 @@ def _geofence_rows(g: GeofenceFigures, vehicle: str) -> list[tuple[str, str]]:
                 (
                     "fence re-cut",
                     f"{g.recut[0]} sorties whose fence did not fit were cut into {g.recut[1]} "
-                    "shorter ones whose fences do (--no-fence-recut: fly them unfenced)",
+                    "shorter ones whose fences do (--no-fence-recut: fly them unfenced"
+                    + (
+                        "; --fence-sd-kb on a microSD card: fewer cuts"
+                        if g.budget_points == FENCE_STORAGE_BYTES // 8
+                        else ""
+                    )
+                    + ")",
                 )
             )
         rally = [f.rally_points for f in g.fences]
@@ -626,18 +645,29 @@ def _geofence_rows(g: GeofenceFigures, vehicle: str) -> list[tuple[str, str]]:
         )
     if g.unfenced:
         worst = max(g.unfenced, key=lambda u: u.points)
+        remedy = (
+            f"; on a board with a microSD card, --fence-sd-kb "
+            f"{_sd_kb_for(worst.storage_bytes)} (BRD_SD_FENCE) fits them"
+            if worst.points <= MAX_POLYGON_VERTICES
+            else f" (and a polygon's {MAX_POLYGON_VERTICES}): shorter sorties or a nearer --launch"
+        )
         rows.append(
             (
                 "no fence",
                 f"{len(g.unfenced)} missions ({', '.join(u.mission for u in g.unfenced[:4])}"
                 f"{' ...' if len(g.unfenced) > 4 else ''}): up to {worst.points} points, over "
-                f"the {g.budget_points} the vehicle stores; --fence-points N with BRD_SD_FENCE",
+                f"the {g.budget_points} the vehicle stores{remedy}",
             )
         )
     if g.fences:
         params = ", ".join(f"{p.name} {p.value:g}" for p in g.parameters)
         rows.append(("set on vehicle", f"{params} (fence.param; upload never sets them)"))
     return rows
+
+
+def _sd_kb_for(storage_bytes: int) -> int:
+    """The BRD_SD_FENCE (KB) whose microSD file holds a fence of ``storage_bytes``."""
+    return max(1, math.ceil(storage_bytes / 1024))
 
 
 def _length_rows(s: PlanSummary) -> list[tuple[str, str]]:

@@ -203,7 +203,11 @@ def _geofence_options(args: argparse.Namespace) -> FenceOptions | None:
     from mission_planner.geofence import FenceOptions
 
     return FenceOptions(
-        args.fence_margin, args.fence_points, args.rally_points, recut=not args.no_fence_recut
+        args.fence_margin,
+        args.fence_points,
+        args.rally_points,
+        recut=not args.no_fence_recut,
+        sd_fence_kb=args.fence_sd_kb,
     )
 
 

@@ -13,7 +13,7 @@ on the tracks the autopilot will drive (straight from item to item, home again):
 * one fence for every mission when it fits; else one per mission (sortie), each round its own
   part of the lake. A mission whose own fence still does not fit (a long shoreline pass on a
   wiggly shore needs a vertex at every bend) gets none and is reported with the points it
-  needs; with ``fence_points`` given, that is an error (:func:`refuse_unfenced`). The
+  needs; with the storage given, that is an error (:func:`refuse_unfenced`). The
   campaign first cuts such sorties into the fewest whose fences fit (:func:`fence_fits`);
 * islands are fenced nearest the path first while the storage lasts; the rest are reported.
 """
@@ -43,10 +43,12 @@ from mission_planner.mission.check import mission_track_xy
 from mission_planner.mission.geofence import (
     MAX_POLYGON_VERTICES,
     RALLY_MAX_POINTS,
+    SD_FENCE_MAX_KB,
     FenceZone,
     Geofence,
     RallyPoint,
     fence_storage_bytes,
+    fence_storage_size,
 )
 from mission_planner.mission.profiles import PROFILES
 from mission_planner.mission.types import Mission
@@ -81,8 +83,9 @@ _OPEN_WATER_CLEARANCE_M = 5.0
 @dataclass(frozen=True)
 class FenceOptions:
     """``fence_margin_m`` None: half a boat's shore margin; ``fence_points`` None: the
-    fence storage of ArduPilot boards with 16 KB or more (84 points); ``rally_points``: the
-    most rally points per fence (AP_Rally's 50 on those boards)."""
+    fence storage of ArduPilot boards with 16 KB or more (84 points), or with ``sd_fence_kb``
+    the microSD file of that many KB (``BRD_SD_FENCE``, recommended in fence.param);
+    ``rally_points``: the most rally points per fence (AP_Rally's 50 on those boards)."""
 
     fence_margin_m: float | None = None
     fence_points: int | None = None
@@ -90,6 +93,12 @@ class FenceOptions:
     #: cut sorties whose fence does not fit into shorter ones whose fences do (False: fly
     #: them without a fence, reported)
     recut: bool = True
+    sd_fence_kb: int | None = None
+
+    @property
+    def storage_given(self) -> bool:
+        """Whether the user said what their vehicle stores (then a fence over it is an error)."""
+        return self.fence_points is not None or self.sd_fence_kb is not None
 
     def check(self, vehicle: str, shore_margin_m: float) -> None:
         """Refuse bad options before any planning (InvalidOption, naming the option)."""
@@ -97,6 +106,17 @@ class FenceOptions:
             raise InvalidOption(
                 f"--fence-points must be at least 3 (one polygon), got {self.fence_points}"
             )
+        if self.sd_fence_kb is not None:
+            if self.fence_points is not None:
+                raise InvalidOption(
+                    "give --fence-points or --fence-sd-kb, not both: the microSD file's size "
+                    "sets the points"
+                )
+            if not 1 <= self.sd_fence_kb <= SD_FENCE_MAX_KB:
+                raise InvalidOption(
+                    f"--fence-sd-kb must be 1..{SD_FENCE_MAX_KB} (BRD_SD_FENCE, KB of the "
+                    f"microSD card), got {self.sd_fence_kb}"
+                )
         if self.rally_points < 0:
             raise InvalidOption(f"--rally-points must be >= 0, got {self.rally_points}")
         margin = self.fence_margin_m
@@ -141,9 +161,12 @@ class SafetyNet:
     vertices_before: int
     #: sorties whose fence did not fit, and the sorties they were re-cut into (the campaign's)
     recut: tuple[int, int] | None = None
+    #: the microSD fence file the budget assumes (BRD_SD_FENCE), None: internal storage
+    sd_fence_kb: int | None = None
 
     def figures(self, vehicle: str) -> GeofenceFigures:
         """The summary's figures of the net, with the parameters it needs on ``vehicle``."""
+        parameters = fence_parameters(vehicle, self.sd_fence_kb)
         return GeofenceFigures(
             fence_margin_m=self.fence_margin_m,
             budget_points=self.budget_points,
@@ -167,7 +190,7 @@ class SafetyNet:
             unfenced=tuple(
                 UnfencedFigures(u.stem, u.points, u.storage_bytes) for u in self.unfenced
             ),
-            parameters=tuple(ParamAdvice(*p) for p in fence_parameters(vehicle)),
+            parameters=tuple(ParamAdvice(*p) for p in parameters),
             recut=self.recut,
         )
 
@@ -223,19 +246,25 @@ def plan_safety_net(result: object, missions: Sequence[object], options: FenceOp
         fence_margin_m=shape.fence_margin_m,
         budget_points=budget,
         vertices_before=shape.vertices_before,
+        sd_fence_kb=options.sd_fence_kb,
     )
 
 
 def refuse_unfenced(net: SafetyNet, options: FenceOptions) -> None:
-    """With ``fence_points`` given (the user's own board), a mission left without a fence is
-    an error that names the points it needs."""
-    if not net.unfenced or options.fence_points is None:
+    """With the storage given (the user's own board: ``fence_points`` or ``sd_fence_kb``), a
+    mission left without a fence is an error that names the points it needs."""
+    if not net.unfenced or not options.storage_given:
         return
     worst = max(net.unfenced, key=lambda u: u.points)
     more = f" ({len(net.unfenced)} missions do not fit)" if len(net.unfenced) > 1 else ""
+    given = (
+        f"--fence-points {options.fence_points}"
+        if options.sd_fence_kb is None
+        else f"the {net.budget_points} of --fence-sd-kb {options.sd_fence_kb}"
+    )
     raise InfeasiblePlan(
         f"{worst.stem}: its fence needs {worst.points} points ({worst.storage_bytes} bytes), "
-        f"more than --fence-points {options.fence_points}{more}"
+        f"more than {given}{more}"
     )
 
 
@@ -254,9 +283,12 @@ def fence_fits(result: object, options: FenceOptions) -> Callable[[Mission], boo
 
 
 def _budget(options: FenceOptions, vehicle: str) -> int:
-    """The fence points: the option's, else the vehicle profile's."""
+    """The fence points: the option's, the microSD file's (storage / 8, as ArduPilot's
+    ``max_items()``), else the vehicle profile's."""
     if options.fence_points is not None:
         return options.fence_points
+    if options.sd_fence_kb is not None:
+        return fence_storage_size(options.sd_fence_kb) // 8
     return PROFILES[vehicle].fence_points
 
 

@@ -11,8 +11,9 @@ from __future__ import annotations
 __all__ = ["fence_parameters", "parameter_file_text"]
 
 
-def fence_parameters(vehicle: str) -> list[tuple[str, float, str]]:
-    """(name, value, why) for a boat's or a plane's fence and rally points."""
+def fence_parameters(vehicle: str, sd_fence_kb: int | None = None) -> list[tuple[str, float, str]]:
+    """(name, value, why) for a boat's or a plane's fence and rally points; with
+    ``sd_fence_kb``, the microSD fence file the fences were sized for."""
     common = [
         ("FENCE_ENABLE", 1, "enforce the fence (default 0: off)"),
         (
@@ -22,6 +23,16 @@ def fence_parameters(vehicle: str) -> list[tuple[str, float, str]]:
             "(Rover 6: circle + polygon) that a large lake breaches",
         ),
     ]
+    if sd_fence_kb is not None:
+        common.append(
+            (
+                "BRD_SD_FENCE",
+                sd_fence_kb,
+                f"keep the fence in APM/fence.stg, {sd_fence_kb} KB of the microSD card: the "
+                "fences need more than the 84 points of internal storage "
+                "(AC_PolyFence_loader::init; reboot after setting it)",
+            )
+        )
     if vehicle == "boat":
         return [
             *common,
@@ -45,9 +56,9 @@ def fence_parameters(vehicle: str) -> list[tuple[str, float, str]]:
     ]
 
 
-def parameter_file_text(vehicle: str) -> str:
+def parameter_file_text(vehicle: str, sd_fence_kb: int | None = None) -> str:
     """``fence.param``: Mission Planner's parameter file of :func:`fence_parameters`."""
     lines = ["# Recommended by mission-planner for the fence and rally points; not set by upload."]
-    for name, value, why in fence_parameters(vehicle):
+    for name, value, why in fence_parameters(vehicle, sd_fence_kb):
         lines += [f"# {why}", f"{name},{value:g}"]
     return "\n".join(lines) + "\n"

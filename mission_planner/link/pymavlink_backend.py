@@ -484,7 +484,9 @@ class PymavlinkClient:
         room = _stated_capacity(texts)
         if self._mission_type == MavMissionType.FENCE and room:
             remedy = (
-                f". This vehicle stores {room} fence points: re-plan with --fence-points {room}"
+                f". This vehicle stores {room} fence points: re-plan with --fence-points {room}, "
+                "or give it a microSD fence file (BRD_SD_FENCE, then a reboot) and re-plan "
+                "with --fence-sd-kb"
             )
         elif self._mission_type == MavMissionType.RALLY and room:
             remedy = (

@@ -12,6 +12,11 @@ count) and 8 per vertex (int32 lat, lon), 13 per circle (type, lat, lon, float r
 a return point, and a 1-byte end marker; ``max_items()`` is the storage size / 8. On Rover and
 Plane with 16 KB of storage or more (``StorageManager.cpp``: the StorageFence areas add up to
 672 bytes; CubeOrange and SITL alike) that is 84 items, 83 vertices for one polygon.
+
+With ``BRD_SD_FENCE`` = K (KB, default 0) the fence lives in ``APM/fence.stg`` on the microSD
+card instead: ``AC_PolyFence_loader::init`` attaches that file to the fence storage at boot
+(``StorageAccess::attach_file``: min(0xFFFF, K x 1024) bytes), so ``max_items()`` grows with it;
+a polygon still has at most 255 vertices.
 """
 
 from __future__ import annotations
@@ -27,11 +32,13 @@ __all__ = [
     "FENCE_STORAGE_BYTES",
     "MAX_POLYGON_VERTICES",
     "RALLY_MAX_POINTS",
+    "SD_FENCE_MAX_KB",
     "FenceZone",
     "Geofence",
     "RallyPoint",
     "fence_from_items",
     "fence_storage_bytes",
+    "fence_storage_size",
     "rally_from_items",
     "rally_items",
 ]
@@ -40,6 +47,8 @@ __all__ = [
 FENCE_STORAGE_BYTES = 672
 #: AC_PolyFence_loader stores a polygon's vertex count in a uint8.
 MAX_POLYGON_VERTICES = 255
+#: The largest BRD_SD_FENCE that still grows the storage (attach_file caps it at 0xFFFF bytes).
+SD_FENCE_MAX_KB = 64
 #: AP_Rally: StorageRally / 15 bytes per point: 750 / 15 on Rover and Plane at 16 KB or more.
 RALLY_MAX_POINTS = 50
 _HEADER_BYTES = 4
@@ -130,6 +139,14 @@ class RallyPoint:
             y=self.lon_deg,
             z=float(math.trunc(self.alt_m)),
         )
+
+
+def fence_storage_size(sd_fence_kb: int = 0) -> int:
+    """The bytes a vehicle's fence storage holds: its internal 672, or with ``BRD_SD_FENCE``
+    set, the microSD file's (see the module docstring)."""
+    if sd_fence_kb <= 0:
+        return FENCE_STORAGE_BYTES
+    return min(0xFFFF, sd_fence_kb * 1024)
 
 
 def fence_storage_bytes(zones: Sequence[int | None]) -> int:

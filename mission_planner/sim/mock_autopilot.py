@@ -45,6 +45,7 @@ from typing import Any
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
+from mission_planner.mission.geofence import fence_storage_size
 from mission_planner.mission.mavlink_enums import (
     ArduMode,
     MavAutopilot,
@@ -209,6 +210,7 @@ class MockAutopilot:
         self._last_heartbeat = -1e9
         self._booted_at = time.monotonic() + self.timing.boot_s
         self.params = MockParams(vehicle, params)
+        self._fence_bytes = self._fence_storage()
         self._flight = (
             MockFlight(vehicle, home, flight, self.params) if flight is not None else None
         )
@@ -589,7 +591,11 @@ class MockAutopilot:
             return
         count = int(msg.count)
         mission_type = _type_of(msg)
-        room = self.max_items if mission_type == _MISSION else capacity(mission_type)
+        room = (
+            self.max_items
+            if mission_type == _MISSION
+            else capacity(mission_type, self._fence_bytes)
+        )
         room = 0 if self.booting else room
         if count > room:
             # MissionItemProtocol::handle_mission_count
@@ -719,7 +725,9 @@ class MockAutopilot:
             self._send_request(up)
             return
         self._upload = None
-        refusal = fence_refusal(up.pending) if up.mission_type == FENCE_TYPE else None
+        refusal = (
+            fence_refusal(up.pending, self._fence_bytes) if up.mission_type == FENCE_TYPE else None
+        )
         if refusal is not None:  # AC_PolyFence_loader::write_fence, then complete()
             self.stats.uploads_failed += 1
             self._broadcast_text(3, refusal)
@@ -730,9 +738,16 @@ class MockAutopilot:
         self.stats.uploads_accepted += 1
         self._ack(link, msg, _R.MAV_MISSION_ACCEPTED)
 
+    def _fence_storage(self) -> int:
+        """The fence storage's bytes at boot: BRD_SD_FENCE is read once, when
+        ``AC_PolyFence_loader::init`` attaches the microSD file (a change needs a reboot)."""
+        return fence_storage_size(int(self.params.get("BRD_SD_FENCE", 0.0)))
+
     def _reboot(self) -> None:
-        """Lose all transfer state and go silent for ``reboot_s``; storage keeps what it got."""
+        """Lose all transfer state and go silent for ``reboot_s``; storage keeps what it got
+        (and a BRD_SD_FENCE set since boot takes effect)."""
         self._reboot_armed = False
+        self._fence_bytes = self._fence_storage()
         self._upload = None
         self.stats.reboots += 1
         self._queue.clear()

@@ -21,8 +21,10 @@ __all__ = ["DEFAULT_PARAMS", "MockParams"]
 # - WP_RADIUS: Rover 2 m (AR_WPNAV_RADIUS_DEFAULT, libraries/AR_WPNav/AR_WPNav.cpp),
 #   Plane 90 m (WP_RADIUS_DEFAULT, ArduPlane/config.h);
 # - WP_SPEED: Rover 2 m/s (AR_WPNAV_SPEED_DEFAULT);
-# - FENCE_ENABLE 0 and FENCE_ACTION 1 (libraries/AC_Fence/AC_Fence.cpp, var_info).
-_FENCE = {"FENCE_ENABLE": 0.0, "FENCE_ACTION": 1.0}
+# - FENCE_ENABLE 0 and FENCE_ACTION 1 (libraries/AC_Fence/AC_Fence.cpp, var_info);
+# - BRD_SD_FENCE 0: the fence in internal storage (libraries/AP_BoardConfig, read at boot by
+#   AC_PolyFence_loader::init).
+_FENCE = {"FENCE_ENABLE": 0.0, "FENCE_ACTION": 1.0, "BRD_SD_FENCE": 0.0}
 DEFAULT_PARAMS: dict[str, dict[str, float]] = {
     "boat": {"WP_RADIUS": 2.0, "WP_SPEED": 2.0, **_FENCE},
     "plane": {"RTL_AUTOLAND": 0.0, "WP_RADIUS": 90.0, **_FENCE},

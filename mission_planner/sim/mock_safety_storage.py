@@ -6,7 +6,8 @@ RELATIVE_ALT or TERRAIN_ALT (and their _INT), else UNSUPPORTED_FRAME; lat/lon ke
 radius > 0 as a float; read back with frame 0 (GLOBAL). Nothing is written until the last item
 has arrived: then the fence is validated (``validate_fence``: every polygon 3 or more vertices,
 each carrying the same count) and must fit the storage (672 bytes on Rover and Plane with
-16 KB, ``max_items`` = 84), else the upload ends with MAV_MISSION_ERROR.
+16 KB, ``max_items`` = 84; with BRD_SD_FENCE, read at boot, the microSD file's), else the
+upload ends with MAV_MISSION_ERROR.
 
 Rally (``MissionItemProtocol_Rally.cpp``, ``AP_Rally``): command 5100 only; the altitude an
 int16 of whole metres (truncated), out of its range INVALID_PARAM7; read back in

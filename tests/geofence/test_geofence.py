@@ -4,6 +4,7 @@ excluded, within ArduPilot's fence storage; rally points a straight RTL reaches.
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -138,12 +139,32 @@ def test_sorties_whose_fence_does_not_fit_are_cut_until_it_does(boat):
     assert len(fenced.missions) - len(produced.missions) == g.recut[1] - g.recut[0]
 
 
+def test_a_microsd_fence_file_sets_the_budget_and_is_recommended(boat):
+    """BRD_SD_FENCE = 1 KB holds 1024 / 8 = 128 points (AC_PolyFence_loader::max_items), where
+    internal storage holds 84; fence.param then says to set it."""
+    result, produced = boat
+    net = plan_safety_net(result, produced.missions, FenceOptions(sd_fence_kb=1))
+    assert net.budget_points == 128 and net.sets
+    assert all(s.fence.storage_bytes <= 1024 for s in net.sets)
+    advice = {p.name: p.value for p in net.figures("boat").parameters}
+    assert advice["BRD_SD_FENCE"] == 1
+    internal = plan_safety_net(result, produced.missions, FenceOptions())
+    assert internal.budget_points == 84
+    assert "BRD_SD_FENCE" not in {p.name for p in internal.figures("boat").parameters}
+    tiny = plan_safety_net(result, produced.missions, FenceOptions(fence_points=4))
+    with pytest.raises(InfeasiblePlan, match=r"more than the 128 of --fence-sd-kb 1"):
+        refuse_unfenced(replace(tiny, budget_points=128), FenceOptions(sd_fence_kb=1))
+
+
 @pytest.mark.parametrize(
     ("options", "message"),
     [
         (FenceOptions(fence_margin_m=5.0), "--fence-margin must be from 0 up to"),
         (FenceOptions(fence_margin_m=-1.0), "--fence-margin must be from 0 up to"),
         (FenceOptions(fence_points=2), "--fence-points must be at least 3"),
+        (FenceOptions(sd_fence_kb=0), "--fence-sd-kb must be 1..64"),
+        (FenceOptions(sd_fence_kb=65), "--fence-sd-kb must be 1..64"),
+        (FenceOptions(fence_points=100, sd_fence_kb=1), "not both"),
     ],
 )
 def test_bad_fence_options_are_refused(boat, options, message):

@@ -17,6 +17,8 @@ PLAN = ["plan", str(GEODATA / "sample_lake.geojson"), "--swath-width", "60", "--
         (["--vehicle", "boat", "--fence-margin", "5"], "the 5 m shore margin"),
         (["--vehicle", "boat", "--fence-points", "2"], "--fence-points must be at least 3"),
         (["--vehicle", "boat", "--rally-points", "-1"], "--rally-points must be >= 0"),
+        (["--vehicle", "boat", "--fence-sd-kb", "0"], "--fence-sd-kb must be 1..64"),
+        (["--vehicle", "boat", "--fence-sd-kb", "1", "--fence-points", "99"], "not both"),
         (["--vehicle", "plane", "--fence-margin", "1"], "--fence-margin is a boat's"),
     ],
 )
@@ -25,3 +27,12 @@ def test_bad_fence_options_exit_2_before_any_work(tmp_path, capsys, options, mes
     assert main([*PLAN, *options, "--out", str(out), "--quiet"]) == 2
     assert message in capsys.readouterr().err
     assert not out.exists() or not any(out.iterdir())
+
+
+def test_a_microsd_fence_is_planned_for_and_its_parameter_written(tmp_path, capsys):
+    out = tmp_path / "out"
+    args = ["--vehicle", "boat", "--iterations", "300", "--fence-sd-kb", "1", "--out", str(out)]
+    assert main([*PLAN, *args]) == 0
+    table = capsys.readouterr().out
+    assert "of 128 points" in table and "BRD_SD_FENCE 1" in table
+    assert "BRD_SD_FENCE,1" in (out / "fence.param").read_text().splitlines()

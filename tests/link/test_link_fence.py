@@ -108,6 +108,22 @@ def test_a_fence_over_the_vehicle_s_storage_is_refused_and_the_old_one_kept():
         assert client.upload_items(small.mission_items(), 1).verified
         with pytest.raises(VehicleRejected, match="Fence exceeds storage size"):
             client.upload_items(big.mission_items(), 1)
-        with pytest.raises(VehicleRejected, match=r"Only 84 items.*--fence-points 84"):
+        with pytest.raises(VehicleRejected, match=r"Only 84 items.*--fence-points 84.*sd-kb"):
             client.upload_items(huge.mission_items(), 1)
         assert fence_from_items(client.download_items(1)) == small
+
+
+def test_a_vehicle_with_a_microsd_fence_file_stores_a_larger_fence():
+    """BRD_SD_FENCE = 1 (read at boot): 1 KB of fence storage, 128 items; 85 vertices fit."""
+    mission = boat_mission()
+    lat, lon = mission.home_lat_deg, mission.home_lon_deg
+    huge = Geofence((FenceZone(True, _square(lat, lon, 0.01, 85)),))
+    over = Geofence((FenceZone(True, _square(lat, lon, 0.01, 128)),))  # 1031 of 1024 bytes
+    with (
+        MockAutopilot("boat", timing=FAST_MOCK, params={"BRD_SD_FENCE": 1}) as mock,
+        connect(mock.udp_connection, timing=FAST_GCS) as client,
+    ):
+        assert client.upload_items(huge.mission_items(), 1).verified
+        with pytest.raises(VehicleRejected, match="Fence exceeds storage size"):
+            client.upload_items(over.mission_items(), 1)
+        assert fence_from_items(client.download_items(1)) == huge
