@@ -127,3 +127,17 @@ def test_a_vehicle_with_a_microsd_fence_file_stores_a_larger_fence():
         with pytest.raises(VehicleRejected, match="Fence exceeds storage size"):
             client.upload_items(over.mission_items(), 1)
         assert fence_from_items(client.download_items(1)) == huge
+
+
+def test_brd_sd_fence_set_after_boot_takes_effect_only_at_the_next_boot():
+    """AC_PolyFence_loader::init attaches the microSD file once, at boot."""
+    mission = boat_mission()
+    lat, lon = mission.home_lat_deg, mission.home_lon_deg
+    huge = Geofence((FenceZone(True, _square(lat, lon, 0.01, 85)),))
+    with (
+        MockAutopilot("boat", timing=FAST_MOCK) as mock,
+        connect(mock.udp_connection, timing=FAST_GCS) as client,
+    ):
+        assert client.set_param("BRD_SD_FENCE", 1) == 1
+        with pytest.raises(VehicleRejected, match=r"Only 84 items"):
+            client.upload_items(huge.mission_items(), 1)
