@@ -94,13 +94,19 @@ def test_no_fence_and_no_rally_leave_the_vehicle_s_as_they_are(tmp_path, capsys)
         assert mock.fence() == () and mock.rally() == ()
 
 
-def test_a_fence_over_the_vehicle_s_storage_is_refused_and_the_old_one_kept():
+def _round_home(vertices: int) -> Geofence:
+    """One inclusion polygon of ``vertices`` round the test mission's home."""
     mission = boat_mission()
-    lat, lon = mission.home_lat_deg, mission.home_lon_deg
-    small = Geofence((FenceZone(True, _square(lat, lon, 0.01)),))
+    return Geofence(
+        (FenceZone(True, _square(mission.home_lat_deg, mission.home_lon_deg, 0.01, vertices)),)
+    )
+
+
+def test_a_fence_over_the_vehicle_s_storage_is_refused_and_the_old_one_kept():
+    small = _round_home(4)
     # 84 items pass the count check (672 / 8) but 84 vertices need 679 of the 672 bytes
-    big = Geofence((FenceZone(True, _square(lat, lon, 0.01, 84)),))
-    huge = Geofence((FenceZone(True, _square(lat, lon, 0.01, 85)),))
+    big = _round_home(84)
+    huge = _round_home(85)
     with (
         MockAutopilot("boat", timing=FAST_MOCK) as mock,
         connect(mock.udp_connection, timing=FAST_GCS) as client,
@@ -115,10 +121,8 @@ def test_a_fence_over_the_vehicle_s_storage_is_refused_and_the_old_one_kept():
 
 def test_a_vehicle_with_a_microsd_fence_file_stores_a_larger_fence():
     """BRD_SD_FENCE = 1 (read at boot): 1 KB of fence storage, 128 items; 85 vertices fit."""
-    mission = boat_mission()
-    lat, lon = mission.home_lat_deg, mission.home_lon_deg
-    huge = Geofence((FenceZone(True, _square(lat, lon, 0.01, 85)),))
-    over = Geofence((FenceZone(True, _square(lat, lon, 0.01, 128)),))  # 1031 of 1024 bytes
+    huge = _round_home(85)
+    over = _round_home(128)  # 1031 of 1024 bytes
     with (
         MockAutopilot("boat", timing=FAST_MOCK, params={"BRD_SD_FENCE": 1}) as mock,
         connect(mock.udp_connection, timing=FAST_GCS) as client,
@@ -131,9 +135,7 @@ def test_a_vehicle_with_a_microsd_fence_file_stores_a_larger_fence():
 
 def test_brd_sd_fence_set_after_boot_takes_effect_only_at_the_next_boot():
     """AC_PolyFence_loader::init attaches the microSD file once, at boot."""
-    mission = boat_mission()
-    lat, lon = mission.home_lat_deg, mission.home_lon_deg
-    huge = Geofence((FenceZone(True, _square(lat, lon, 0.01, 85)),))
+    huge = _round_home(85)
     with (
         MockAutopilot("boat", timing=FAST_MOCK) as mock,
         connect(mock.udp_connection, timing=FAST_GCS) as client,
