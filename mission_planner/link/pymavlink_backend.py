@@ -483,10 +483,12 @@ class PymavlinkClient:
         remedy = _no_space_remedy(result, texts)
         room = _stated_capacity(texts)
         if self._mission_type == MavMissionType.FENCE and room:
+            # count > max_items() = storage / 8: a microSD file of 8 x count bytes takes it
+            kb = math.ceil(8 * up.n / 1024)
             remedy = (
-                f". This vehicle stores {room} fence points: re-plan with --fence-points {room}, "
-                "or give it a microSD fence file (BRD_SD_FENCE, then a reboot) and re-plan "
-                "with --fence-sd-kb"
+                f". This vehicle stores {room} fence points: give it a {kb} KB fence file on "
+                f"its microSD card (BRD_SD_FENCE {kb}, then a reboot; fence.param says so for "
+                f"a plan made with --fence-sd-kb), or re-plan with --fence-points {room}"
             )
         elif self._mission_type == MavMissionType.RALLY and room:
             remedy = (

@@ -114,7 +114,9 @@ def test_a_fence_over_the_vehicle_s_storage_is_refused_and_the_old_one_kept():
         assert client.upload_items(small.mission_items(), 1).verified
         with pytest.raises(VehicleRejected, match="Fence exceeds storage size"):
             client.upload_items(big.mission_items(), 1)
-        with pytest.raises(VehicleRejected, match=r"Only 84 items.*--fence-points 84.*sd-kb"):
+        with pytest.raises(
+            VehicleRejected, match=r"Only 84 items.*BRD_SD_FENCE 1.*--fence-points 84"
+        ):
             client.upload_items(huge.mission_items(), 1)
         assert fence_from_items(client.download_items(1)) == small
 
