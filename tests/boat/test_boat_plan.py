@@ -161,3 +161,25 @@ def test_the_closest_approach_to_shore_is_exact_near_and_far_from_it():
     far = np.array([[200.0, 200.0], [800.0, 250.0]])  # 200 m from every shore: the fallback
     assert NEAR_SHORE_M < 200.0
     assert min_shore_distance(lake, far) == pytest.approx(200.0)
+
+
+def test_curved_passes_are_kept_exactly_when_every_metre_is_in_safe_water():
+    """The one-test-a-pass shortcut keeps the same passes as testing every 1 m sample, on
+    water shrunk so that some passes leave it."""
+    from mission_planner.boat import _inside_safe_water, layout_boat
+    from mission_planner.boat.transits import CHECK_SPACING_M
+    from mission_planner.coverage.types import Path
+    from tests.conftest import GEODATA
+
+    lake = load_area(GEODATA / "sample_lake.geojson").polygon
+    layout = layout_boat(lake, 60.0, 25.0, 0.0, 5.0, None)
+    curved = layout.passes[layout.straight_passes :]
+    water = dataclasses.replace(layout.water, safe=layout.water.safe.buffer(-40.0))
+    by_samples = [
+        p.index
+        for p in curved
+        if water.inside(np.concatenate(Path(p.route).sample(CHECK_SPACING_M))[:, :2]).all()
+    ]
+    kept = _inside_safe_water(curved, water, 0)
+    assert 0 < len(by_samples) < len(curved)  # the test means something: some leave it
+    assert [p.route for p in kept] == [p.route for p in curved if p.index in by_samples]
