@@ -298,8 +298,9 @@ def _add_geofence_options(p: argparse.ArgumentParser) -> None:
         type=int,
         default=None,
         metavar="KB",
-        help="the vehicle keeps its fence on its microSD card, BRD_SD_FENCE KB (1 KB: 128 "
-        "points, 2 KB: 256); fence.param then recommends it; a fence over it is an error",
+        help="the vehicle keeps its fence on its microSD card, BRD_SD_FENCE KB (H7-class "
+        "boards; 1 KB: 128 points, 2 KB: 256); fence.param recommends it; a fence over it is "
+        "an error",
     )
     p.add_argument(
         "--rally-points",

@@ -16,7 +16,9 @@ Plane with 16 KB of storage or more (``StorageManager.cpp``: the StorageFence ar
 With ``BRD_SD_FENCE`` = K (KB, default 0) the fence lives in ``APM/fence.stg`` on the microSD
 card instead: ``AC_PolyFence_loader::init`` attaches that file to the fence storage at boot
 (``StorageAccess::attach_file``: min(0xFFFF, K x 1024) bytes), so ``max_items()`` grows with it;
-a polygon still has at most 255 vertices.
+a polygon still has at most 255 vertices. Firmware builds it only for boards with 1 MB of RAM or
+more, a filesystem and over 1 MB of flash (``AP_SDCARD_STORAGE_ENABLED``: H7-class boards such
+as CubeOrange or Pixhawk 6X).
 """
 
 from __future__ import annotations
