@@ -38,6 +38,7 @@ def _one(
 ) -> dict:
     """One plan of ``lake``, its sorties without a fence, then a row per fence storage
     (``sd_kbs``: 0 the internal 672 bytes, else a microSD file of that many KB)."""
+    from mission_planner.errors import InfeasiblePlan
     from mission_planner.missions import MissionOptions, plan_missions
     from mission_planner.planner import plan
 
@@ -67,7 +68,15 @@ def _one(
         "km_bare": sum(_km(m.mission) for m in bare.missions),
         "plan_s": plan_s,
     }
-    return {"rows": [head | _fenced(result, endurance_h, launches, kb or None) for kb in sd_kbs]}
+    rows = []
+    for kb in sd_kbs:
+        try:
+            row = head | _fenced(result, endurance_h, launches, kb or None)
+        except InfeasiblePlan as exc:  # a storage given that some sortie's fence exceeds
+            row = head | {"sd_kb": kb, "error": str(exc)}
+        print(row, flush=True)  # in the log as it comes: a long lake keeps what it measured
+        rows.append(row)
+    return {"rows": rows}
 
 
 def _fenced(result: object, endurance_h: float, launches: object, sd_kb: int | None) -> dict:
@@ -170,7 +179,6 @@ def main() -> None:
         for row in found.get("rows", [found]):  # no rows: the error
             row.setdefault("lake", lake)
             row.setdefault("peak_rss_mb", found.get("peak_rss_mb"))
-            print(row, flush=True)
             rows.append(row)
         _write(args.name, rows)  # after every lake: a long bench keeps what it measured
 
