@@ -32,6 +32,9 @@ DISTANCE_SPACING_M = 5.0
 NEAR_SHORE_M = 50.0
 #: Segments a quarter circle of the deep-water buffer (its chords stray 0.25 m at 51 m).
 _DEEP_QUAD_SEGS = 8
+#: Before any other, the samples within this much past the shore margin are searched: a boat's
+#: path keeps the margin, so its closest approach is nearly always among them (metres).
+_BAND_PAST_MARGIN_M = 1.0
 #: Points sampled and tested at a time (per thread).
 CHUNK_POINTS = 2_000_000
 
@@ -55,12 +58,7 @@ def boat_checks(water: Water, paths: tuple[Path, ...], missed: BaseGeometry) -> 
     ``missed`` is the part of the lake the plan's verification found uncovered.
     """
     inside, first = inside_share(water, paths)
-    shore = _shore_edges(water.lake)
-    deep = _deep_water(water.lake)
-    closest = min(
-        map_samples(lambda xy: _nearest(shore, xy, deep), paths, DISTANCE_SPACING_M),
-        default=np.inf,
-    )
+    closest = _closest_approach(water, paths)
     reachable = water.reachable_lake
     missed_here = shapely.intersection(missed, reachable).area
     return BoatChecks(
@@ -168,14 +166,49 @@ def _shore_edges(lake: Polygon | MultiPolygon) -> shapely.STRtree:
     return shapely.STRtree(edges)
 
 
+def _closest_approach(water: Water, paths: tuple[Path, ...]) -> float:
+    """The paths' closest approach to the shore, from their samples every
+    ``DISTANCE_SPACING_M``: first among the samples within the shore margin plus
+    ``_BAND_PAST_MARGIN_M`` of the shore (every other sample is farther, so one found there
+    is the answer: Lake Murray's 5.15 m in 1.6-2.0 s instead of 5.4-6.1 s, alternated in one
+    process on a loaded machine); only when none is that close, all of them (:func:`_nearest`)."""
+    shore = _shore_edges(water.lake)
+    band = water.shore_margin_m + _BAND_PAST_MARGIN_M
+    beyond = _water_beyond(water.lake, band)
+
+    def in_band(xy: np.ndarray) -> float:
+        close = xy[~shapely.contains_xy(beyond, xy[:, 0], xy[:, 1])]
+        if len(close) == 0:
+            return np.inf
+        _, dist = shore.query_nearest(
+            shapely.points(close), return_distance=True, all_matches=False, max_distance=2 * band
+        )
+        return float(np.min(dist)) if len(dist) else np.inf
+
+    closest = min(map_samples(in_band, paths, DISTANCE_SPACING_M), default=np.inf)
+    if closest <= band:
+        return closest
+    deep = _deep_water(water.lake)
+    return min(
+        map_samples(lambda xy: _nearest(shore, xy, deep), paths, DISTANCE_SPACING_M),
+        default=np.inf,
+    )
+
+
+def _water_beyond(lake: Polygon | MultiPolygon, distance_m: float) -> BaseGeometry:
+    """Water at least ``distance_m`` from every shore, prepared (and used once here: the
+    sample threads then share its index). The buffer's arcs are chords between points on the
+    true offset, so they cut into it: the distance is stretched to make up for them."""
+    stretched = distance_m / np.cos(np.pi / (4 * _DEEP_QUAD_SEGS)) + 1e-3
+    beyond = lake.buffer(-stretched, _DEEP_QUAD_SEGS)
+    shapely.prepare(beyond)
+    shapely.contains_xy(beyond, 0.0, 0.0)
+    return beyond
+
+
 def _deep_water(lake: Polygon | MultiPolygon) -> BaseGeometry:
-    """Water farther than ``NEAR_SHORE_M`` from every shore, prepared (and used once here:
-    the sample threads then share its index). Shrunk a metre more: the buffer's arcs are
-    chords, a quarter of a metre inside the true offset at most."""
-    deep = lake.buffer(-(NEAR_SHORE_M + 1.0), _DEEP_QUAD_SEGS)
-    shapely.prepare(deep)
-    shapely.contains_xy(deep, 0.0, 0.0)
-    return deep
+    """Water farther than ``NEAR_SHORE_M`` from every shore (see :func:`_water_beyond`)."""
+    return _water_beyond(lake, NEAR_SHORE_M)
 
 
 def _nearest(tree: shapely.STRtree, xy: np.ndarray, deep: BaseGeometry | None = None) -> float:

@@ -207,3 +207,21 @@ def test_the_closest_approach_skips_deep_water_and_finds_the_same_distance():
     far_out = np.array([[200.0, 300.0], [800.0, 300.0]])  # none within 50 m: the fallback
     for points in (xy, far_out):
         assert checks._nearest(shore, points, deep) == checks._nearest(shore, points)
+
+
+@pytest.mark.parametrize(
+    ("y", "length"),
+    [(5.5, 800.0), (300.0, 300.0)],  # 5.5 m off the south shore: the band; 50 m: the fallback
+)
+def test_the_closest_approach_is_that_of_every_sample(y, length):
+    from types import SimpleNamespace
+
+    from mission_planner.boat import checks
+    from mission_planner.coverage.types import COVERAGE, Path, Pose, Straight
+
+    lake = box(0, 0, 1000, 600).difference(box(450, 250, 550, 350))  # an island
+    path = Path((Straight(Pose(100.0, y, 0.0), length, COVERAGE),))
+    water = SimpleNamespace(lake=lake, shore_margin_m=5.0)
+    xy = np.concatenate(path.sample(checks.DISTANCE_SPACING_M))[:, :2]
+    every = float(shapely.distance(shapely.points(xy), lake.boundary).min())
+    assert checks._closest_approach(water, (path,)) == pytest.approx(every, abs=1e-9)
