@@ -170,8 +170,9 @@ def _closest_approach(water: Water, paths: tuple[Path, ...]) -> float:
     """The paths' closest approach to the shore, from their samples every
     ``DISTANCE_SPACING_M``: first among the samples within the shore margin plus
     ``_BAND_PAST_MARGIN_M`` of the shore (every other sample is farther, so one found there
-    is the answer: Lake Murray's 5.15 m in 1.6-2.0 s instead of 5.4-6.1 s, alternated in one
-    process on a loaded machine); only when none is that close, all of them (:func:`_nearest`)."""
+    is the answer: Lake Murray's 5.15 m in 1.6-2.0 s instead of 5.4-6.1 s, Hartwell's 5.04 m
+    in 1.8-2.6 s instead of 7.9-8.0 s, alternated in one process on a loaded machine); only
+    when none is that close, all of them (:func:`_nearest`)."""
     shore = _shore_edges(water.lake)
     band = water.shore_margin_m + _BAND_PAST_MARGIN_M
     beyond = _water_beyond(water.lake, band)
