@@ -190,6 +190,7 @@ def _write(name: str, rows: list[dict]) -> None:
             ("lake", "lake", ""),
             ("swath_m", "swath m", ".0f"),
             ("sites", "sites", ""),
+            ("sd_kb", "microSD KB", ""),
             ("budget", "fence points", ""),
             ("sorties_bare", "sorties, no fence", ""),
             ("missions", "sorties, fenced", ""),
@@ -213,6 +214,7 @@ def _write(name: str, rows: list[dict]) -> None:
             ("rally_reach_min", "rally reach", ".3f"),
             ("plan_s", "plan s", ".0f"),
             ("fence_s", "missions + fence s", ".1f"),
+            ("error", "error", ""),
         ],
     )
     write_results(name, rows, table)
