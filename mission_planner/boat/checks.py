@@ -30,7 +30,7 @@ INSIDE_SPACING_M = 1.0
 DISTANCE_SPACING_M = 5.0
 #: The closest approach is searched first among the samples this near the shore (metres).
 NEAR_SHORE_M = 50.0
-#: Segments a quarter circle of the deep-water buffer (its chords stray 0.25 m at 51 m).
+#: Segments a quarter circle of the shrunk-water buffers (a stretch makes up for the chords).
 _DEEP_QUAD_SEGS = 8
 #: Before any other, the samples within this much past the shore margin are searched: a boat's
 #: path keeps the margin, so its closest approach is nearly always among them (metres).
