@@ -51,6 +51,7 @@ from mission_planner.link.verify import (
     read_back_report,
 )
 from mission_planner.mission.files import vehicle_name_for_mav_type
+from mission_planner.mission.geofence import fence_from_items
 from mission_planner.mission.mavlink_enums import (
     INT_FRAME_OF,
     NON_INT_FRAME_OF,
@@ -483,8 +484,7 @@ class PymavlinkClient:
         remedy = _no_space_remedy(result, texts)
         room = _stated_capacity(texts)
         if self._mission_type == MavMissionType.FENCE and room:
-            # count > max_items() = storage / 8: a microSD file of 8 x count bytes takes it
-            kb = math.ceil(8 * up.n / 1024)
+            kb = sd_fence_kb_for(up.items)
             remedy = (
                 f". This vehicle stores {room} fence points: give it a {kb} KB fence file on "
                 f"its microSD card (BRD_SD_FENCE {kb}, then a reboot; fence.param says so for "
@@ -837,6 +837,16 @@ class PymavlinkClient:
                     return event
             if time.monotonic() >= end:
                 return None
+
+
+def sd_fence_kb_for(items: Sequence[MissionItem]) -> int:
+    """The BRD_SD_FENCE (KB) whose microSD file holds these fence items: room for their bytes
+    as AC_PolyFence_loader stores them, and for their count (``max_items()`` = size / 8)."""
+    try:
+        need = fence_from_items(items).storage_bytes
+    except ValueError:  # not a fence ArduPilot would take; its count is all there is
+        need = 0
+    return max(1, math.ceil(max(need, 8 * len(items)) / 1024))
 
 
 # MissionItemProtocol::handle_mission_count: NO_SPACE comes with "Only %u items are supported".

@@ -121,6 +121,13 @@ def test_a_fence_over_the_vehicle_s_storage_is_refused_and_the_old_one_kept():
         assert fence_from_items(client.download_items(1)) == small
 
 
+def test_the_microsd_file_named_holds_the_fence_s_bytes_and_count():
+    from mission_planner.link.pymavlink_backend import sd_fence_kb_for
+
+    assert sd_fence_kb_for(_round_home(127).mission_items()) == 1  # 1023 bytes
+    assert sd_fence_kb_for(_round_home(128).mission_items()) == 2  # 1031 bytes
+
+
 def test_a_vehicle_with_a_microsd_fence_file_stores_a_larger_fence():
     """BRD_SD_FENCE = 1 (read at boot): 1 KB of fence storage, 128 items; 85 vertices fit."""
     huge = _round_home(85)
