@@ -7,7 +7,6 @@ import contextlib
 import dataclasses
 import fnmatch
 import json
-import math
 import sys
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
@@ -28,6 +27,7 @@ from mission_planner.mission.geofence import (
     FENCE_STORAGE_BYTES,
     MAX_POLYGON_VERTICES,
     RALLY_MAX_POINTS,
+    sd_fence_kb_holding,
 )
 from mission_planner.summary import (
     BoatFigures,
@@ -648,7 +648,7 @@ def _geofence_rows(g: GeofenceFigures, vehicle: str) -> list[tuple[str, str]]:
         worst = max(g.unfenced, key=lambda u: u.points)
         remedy = (
             f"; on a board with a microSD card, --fence-sd-kb "
-            f"{_sd_kb_for(worst.storage_bytes)} (BRD_SD_FENCE) fits them"
+            f"{sd_fence_kb_holding(worst.storage_bytes)} (BRD_SD_FENCE) fits them"
             if worst.points <= MAX_POLYGON_VERTICES
             else f" (and a polygon's {MAX_POLYGON_VERTICES}): shorter sorties or a nearer --launch"
         )
@@ -664,11 +664,6 @@ def _geofence_rows(g: GeofenceFigures, vehicle: str) -> list[tuple[str, str]]:
         params = ", ".join(f"{p.name} {p.value:g}" for p in g.parameters)
         rows.append(("set on vehicle", f"{params} (fence.param; upload never sets them)"))
     return rows
-
-
-def _sd_kb_for(storage_bytes: int) -> int:
-    """The BRD_SD_FENCE (KB) whose microSD file holds a fence of ``storage_bytes``."""
-    return max(1, math.ceil(storage_bytes / 1024))
 
 
 def _length_rows(s: PlanSummary) -> list[tuple[str, str]]:

@@ -8,6 +8,8 @@ upload never changes a vehicle's parameters by itself.
 
 from __future__ import annotations
 
+from mission_planner.mission.geofence import FENCE_STORAGE_BYTES
+
 __all__ = ["fence_parameters", "parameter_file_text"]
 
 
@@ -29,7 +31,7 @@ def fence_parameters(vehicle: str, sd_fence_kb: int | None = None) -> list[tuple
                 "BRD_SD_FENCE",
                 sd_fence_kb,
                 f"keep the fence in APM/fence.stg, {sd_fence_kb} KB of the microSD card: the "
-                "fences need more than the 84 points of internal storage "
+                f"fences need more than the {FENCE_STORAGE_BYTES // 8} points of internal storage "
                 "(AC_PolyFence_loader::init; reboot after setting it)",
             )
         )

@@ -51,7 +51,7 @@ from mission_planner.link.verify import (
     read_back_report,
 )
 from mission_planner.mission.files import vehicle_name_for_mav_type
-from mission_planner.mission.geofence import fence_from_items
+from mission_planner.mission.geofence import fence_from_items, sd_fence_kb_holding
 from mission_planner.mission.mavlink_enums import (
     INT_FRAME_OF,
     NON_INT_FRAME_OF,
@@ -840,13 +840,13 @@ class PymavlinkClient:
 
 
 def sd_fence_kb_for(items: Sequence[MissionItem]) -> int:
-    """The BRD_SD_FENCE (KB) whose microSD file holds these fence items: room for their bytes
-    as AC_PolyFence_loader stores them, and for their count (``max_items()`` = size / 8)."""
+    """The BRD_SD_FENCE (KB) whose microSD file holds these fence items, as AC_PolyFence_loader
+    stores them."""
     try:
         need = fence_from_items(items).storage_bytes
     except ValueError:  # not a fence ArduPilot would take; its count is all there is
-        need = 0
-    return max(1, math.ceil(max(need, 8 * len(items)) / 1024))
+        need = 8 * len(items)
+    return sd_fence_kb_holding(need)
 
 
 # MissionItemProtocol::handle_mission_count: NO_SPACE comes with "Only %u items are supported".

@@ -43,6 +43,7 @@ __all__ = [
     "fence_storage_size",
     "rally_from_items",
     "rally_items",
+    "sd_fence_kb_holding",
 ]
 
 #: ArduPilot Rover/Plane fence storage on boards with 16 KB or more (StorageManager.cpp).
@@ -149,6 +150,12 @@ def fence_storage_size(sd_fence_kb: int = 0) -> int:
     if sd_fence_kb <= 0:
         return FENCE_STORAGE_BYTES
     return min(0xFFFF, sd_fence_kb * 1024)
+
+
+def sd_fence_kb_holding(storage_bytes: int) -> int:
+    """The BRD_SD_FENCE (KB) whose microSD file holds a fence of ``storage_bytes`` (those bytes
+    are at least 8 per item, so ``max_items()`` = size / 8 takes its count too)."""
+    return max(1, math.ceil(storage_bytes / 1024))
 
 
 def fence_storage_bytes(zones: Sequence[int | None]) -> int:
