@@ -177,16 +177,12 @@ def _closest_approach(water: Water, paths: tuple[Path, ...]) -> float:
     band = water.shore_margin_m + _BAND_PAST_MARGIN_M
     beyond = _water_beyond(water.lake, band)
 
-    def in_band(xy: np.ndarray) -> float:
-        close = xy[~shapely.contains_xy(beyond, xy[:, 0], xy[:, 1])]
-        if len(close) == 0:
-            return np.inf
-        _, dist = shore.query_nearest(
-            shapely.points(close), return_distance=True, all_matches=False, max_distance=2 * band
-        )
-        return float(np.min(dist)) if len(dist) else np.inf
-
-    closest = min(map_samples(in_band, paths, DISTANCE_SPACING_M), default=np.inf)
+    closest = min(
+        map_samples(
+            lambda xy: _nearest_within(shore, xy, beyond, 2 * band), paths, DISTANCE_SPACING_M
+        ),
+        default=np.inf,
+    )
     if closest <= band:
         return closest
     deep = _deep_water(water.lake)
@@ -222,10 +218,22 @@ def _nearest(tree: shapely.STRtree, xy: np.ndarray, deep: BaseGeometry | None = 
     """
     if len(xy) == 0:
         return np.inf
-    near = xy if deep is None else xy[~shapely.contains_xy(deep, xy[:, 0], xy[:, 1])]
-    _, dist = tree.query_nearest(
-        shapely.points(near), return_distance=True, all_matches=False, max_distance=NEAR_SHORE_M
-    )
-    if len(dist) == 0:
-        _, dist = tree.query_nearest(shapely.points(xy), return_distance=True, all_matches=False)
+    near = _nearest_within(tree, xy, deep, NEAR_SHORE_M)
+    if near < np.inf:
+        return near
+    _, dist = tree.query_nearest(shapely.points(xy), return_distance=True, all_matches=False)
     return float(np.min(dist))
+
+
+def _nearest_within(
+    tree: shapely.STRtree, xy: np.ndarray, skip: BaseGeometry | None, max_distance_m: float
+) -> float:
+    """Closest approach of the points (n, 2) outside ``skip`` that lie within
+    ``max_distance_m`` of an indexed edge; inf if none does."""
+    near = xy if skip is None else xy[~shapely.contains_xy(skip, xy[:, 0], xy[:, 1])]
+    if len(near) == 0:
+        return np.inf
+    _, dist = tree.query_nearest(
+        shapely.points(near), return_distance=True, all_matches=False, max_distance=max_distance_m
+    )
+    return float(np.min(dist)) if len(dist) else np.inf
