@@ -271,7 +271,7 @@ def _add_plan_command(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--json", action="store_true", help="print the summary as JSON instead of a table"
     )
-    p.add_argument("--quiet", action="store_true", help="no progress messages")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress messages")
     add_mission_options(p)
     p.set_defaults(func=_run_plan)
 

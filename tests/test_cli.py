@@ -315,3 +315,14 @@ def test_turn_headroom_plans_turns_above_the_vehicle_s_radius_and_says_so(tmp_pa
     assert main([*argv[:-1], "-0.1", "--out", str(bad)]) == 2
     assert "--turn-headroom must be a share from 0 to 2" in capsys.readouterr().err
     assert not bad.exists()
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [["plan", "lake.geojson", "--turn-radius", "25"], ["blind", "lake.geojson", "--out", "o"]],
+)
+def test_quiet_has_the_short_form_upload_has(argv):
+    """``upload -q`` works; ``plan -q`` and ``blind -q`` did not ("unrecognized arguments")."""
+    from mission_planner.cli import build_parser
+
+    assert build_parser().parse_args([*argv, "-q"]).quiet is True

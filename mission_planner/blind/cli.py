@@ -274,6 +274,6 @@ def add_blind_command(subparsers: argparse._SubParsersAction) -> argparse.Argume
     )
     p.add_argument("--seed", type=int, default=0, help="Monte Carlo seed (0)")
     p.add_argument("--overwrite", action="store_true", help="replace existing output files")
-    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress on stderr")
     p.set_defaults(func=_handler)
     return p
