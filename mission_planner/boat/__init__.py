@@ -77,14 +77,14 @@ def layout_boat(
     # numbered from 0 here and renumbered once checked (_inside_safe_water).
     with ThreadPoolExecutor(2) as pool:
         shore_job = pool.submit(
-            shoreline_passes, water.working, swath_width_m, turn_radius_m, rings, shore_margin_m, 0
+            shoreline_passes, water, swath_width_m, turn_radius_m, rings, shore_margin_m, 0
         )
         reachable_job = pool.submit(lambda: water.reachable_lake)
         ring_jobs = [
-            pool.submit(pocket_rings, water.working, offset, turn_radius_m)
+            pool.submit(pocket_rings, water, offset, turn_radius_m)
             for offset in pocket_offsets(swath_width_m, turn_radius_m, shore_margin_m)
         ]
-        inner = inner_region(water.working, swath_width_m, turn_radius_m, shore_margin_m)
+        inner = inner_region(water, swath_width_m, turn_radius_m, shore_margin_m)
         inner = inner.simplify(_SIMPLIFY_SWATHS * swath_width_m)
         parts = [g for g in shapely.get_parts(inner) if isinstance(g, Polygon) and g.area > 0]
         cells = decompose(MultiPolygon(parts), sweep_angle_rad) if parts else []

@@ -17,7 +17,7 @@ import shapely
 from shapely.geometry import MultiPolygon, Polygon
 
 from mission_planner.boat.fillet import fillet_polyline
-from mission_planner.boat.water import clearance_radius
+from mission_planner.boat.water import Water, clearance_radius
 from mission_planner.coverage.types import COVERAGE, Arc, Pass, Segment, Straight
 from mission_planner.coverage.verify import buffer_lines
 
@@ -85,18 +85,14 @@ def ring_offset(k: int, swath_width_m: float, turn_radius_m: float, shore_margin
 
 
 def inner_region(
-    working: Polygon | MultiPolygon,
-    swath_width_m: float,
-    turn_radius_m: float,
-    shore_margin_m: float,
+    water: Water, swath_width_m: float, turn_radius_m: float, shore_margin_m: float
 ) -> Polygon | MultiPolygon:
     """The water left to the straight passes: every turn at their ends fits in the water."""
-    band = band_width(swath_width_m, turn_radius_m, shore_margin_m)
-    return working.buffer(-band, _QUAD_SEGS)
+    return water.inset(band_width(swath_width_m, turn_radius_m, shore_margin_m))
 
 
 def shoreline_passes(
-    working: Polygon | MultiPolygon,
+    water: Water,
     swath_width_m: float,
     turn_radius_m: float,
     rings: int,
@@ -108,7 +104,7 @@ def shoreline_passes(
     passes: list[Pass] = []
     for k in range(rings):
         offset = ring_offset(k, swath_width_m, turn_radius_m, shore_margin_m)
-        for ring in _offset_rings(working, offset, clearance):
+        for ring in _offset_rings(water, offset, clearance):
             xy = shapely.get_coordinates(ring.simplify(_SIMPLIFY_SWATHS * swath_width_m))
             route = fillet_polyline(xy, turn_radius_m, COVERAGE, closed=True)
             for piece in split_route(route, CHUNK_SWATHS * swath_width_m):
@@ -143,10 +139,10 @@ def pocket_offsets(
     return offsets
 
 
-def pocket_rings(working: Polygon | MultiPolygon, offset_m: float, turn_radius_m: float) -> list:
+def pocket_rings(water: Water, offset_m: float, turn_radius_m: float) -> list:
     """The rings of one of the :func:`pocket_offsets` (whole-water buffers: the costly part,
     which needs nothing but the water, so a caller may build them ahead)."""
-    return _offset_rings(working, offset_m, clearance_radius(turn_radius_m))
+    return _offset_rings(water, offset_m, clearance_radius(turn_radius_m))
 
 
 def pocket_passes(
@@ -202,12 +198,16 @@ def _gaps(
     return shapely.union_all(keep) if keep else Polygon()
 
 
-def _offset_rings(working: Polygon | MultiPolygon, offset_m: float, clearance_m: float) -> list:
-    """Boundary rings of the water ``offset_m`` in from the edge, smoothed by the clearance."""
-    region = working.buffer(-offset_m, _QUAD_SEGS)
+def _offset_rings(water: Water, offset_m: float, clearance_m: float) -> list:
+    """Boundary rings of the working water ``offset_m`` in from its edge, smoothed by the
+    clearance: opened (eroded and dilated) then closed (dilated and eroded). The erosions
+    add up, and so do the dilations: the inset by offset + clearance, dilated by twice the
+    clearance, eroded by it (three buffers instead of five)."""
     if clearance_m > 0:
-        region = region.buffer(-clearance_m, _QUAD_SEGS).buffer(clearance_m, _QUAD_SEGS)
-        region = region.buffer(clearance_m, _QUAD_SEGS).buffer(-clearance_m, _QUAD_SEGS)
+        region = water.inset(offset_m + clearance_m).buffer(2 * clearance_m, _QUAD_SEGS)
+        region = region.buffer(-clearance_m, _QUAD_SEGS)
+    else:
+        region = water.inset(offset_m)
     rings = []
     for poly in shapely.get_parts(region):
         if isinstance(poly, Polygon) and not poly.is_empty:

@@ -60,9 +60,28 @@ class Water:
     working: Polygon | MultiPolygon = field(repr=False)
     routing: Polygon = field(repr=False)
     unreachable: tuple[UnreachableWater, ...]
+    clearance_m: float
 
     def __post_init__(self) -> None:
         shapely.prepare(self.safe)  # every transit priced is checked against it: 2x faster
+
+    def inset(self, distance_m: float) -> Polygon | MultiPolygon:
+        """The working water ``distance_m`` in from its edge (at least the turning clearance).
+
+        The working water is the safe water opened by the clearance c, and an opening by c
+        eroded by d >= c is the erosion by d (every point of a disc of radius d lies in a disc
+        of radius c inside it); the safe water is the lake eroded by the margin. So this is
+        the lake eroded by margin + d, its pieces in the routing water: the same region from
+        the lake's outline instead of the working water's, whose buffered corners are arcs
+        (Hartwell: 43,790 vertices against 318,790; each inset 3-4x sooner).
+        """
+        if distance_m < self.clearance_m:
+            raise ValueError(f"inset {distance_m} m is under the clearance {self.clearance_m} m")
+        eroded = self.lake.buffer(-(self.shore_margin_m + distance_m), _QUAD_SEGS)
+        pieces = [g for g in shapely.get_parts(eroded) if isinstance(g, Polygon) and g.area > 0]
+        inside = shapely.contains(self.routing, shapely.point_on_surface(pieces))
+        kept = [g for g, keep in zip(pieces, inside, strict=True) if keep]
+        return MultiPolygon(kept) if len(kept) != 1 else kept[0]
 
     def inside(self, xy: np.ndarray) -> np.ndarray:
         """Which points (n, 2) lie in safe water."""
@@ -134,6 +153,7 @@ def make_water(
         working=working,
         routing=routing,
         unreachable=tuple(u for u in unreachable if u.area_m2 >= threshold),
+        clearance_m=clearance,
     )
 
 

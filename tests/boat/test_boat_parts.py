@@ -92,7 +92,7 @@ def test_shoreline_rings_stay_in_safe_water_and_cover_the_band():
     swath, radius, margin = 40.0, 10.0, 5.0
     water = make_water(lake, margin, radius, swath, (1.0, 1.0))
     rings = ring_count(swath, radius, margin)
-    passes = shoreline_passes(water.working, swath, radius, rings, margin, 0)
+    passes = shoreline_passes(water, swath, radius, rings, margin, 0)
     assert passes and all(p.route is not None for p in passes)
     for p in passes:
         check_path(Path(p.route), radius, tol_m=1e-6)

@@ -90,11 +90,12 @@ def test_every_track_is_inside_the_fence_with_clearance_and_the_fence_inside_the
 
 def test_rally_points_are_seen_in_a_straight_line_from_every_track_sample(boat):
     result, produced = boat
-    fenced = plan_safety_net(result, produced.missions, FenceOptions()).sets[0]
-    free = shapely.difference(
-        fenced.zones_xy[0].shape, shapely.union_all([z.shape for z in fenced.zones_xy[1:]])
-    )
-    for m in produced.missions[:2]:
+    net = plan_safety_net(result, produced.missions, FenceOptions())
+    for m in produced.missions[:2]:  # one fence for all, or one each: the mission's own
+        fenced = next(s for s in net.sets if m.stem in s.stems)
+        free = shapely.difference(
+            fenced.zones_xy[0].shape, shapely.union_all([z.shape for z in fenced.zones_xy[1:]])
+        )
         track = mission_track_xy(m.mission, result.area.from_lonlat_xy)
         for p in LineString(track).segmentize(100.0).coords:
             near = fenced.rally_xy[np.argmin(np.hypot(*(fenced.rally_xy - p).T))]
