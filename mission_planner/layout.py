@@ -104,7 +104,7 @@ def layout_boat(area: Area, request: PlanRequest, sweep: float) -> Layout:
         layout.passes,
         start,
         water.working,
-        WaterTransits(water, r),
+        layout.transits,
         boat=layout,
         launch_xy=launch_xy,
     )

@@ -52,13 +52,15 @@ _QUAD_SEGS = 8
 
 @dataclass(frozen=True)
 class BoatLayout:
-    """The boat's water, its cells and passes (straight ones first, then shoreline ones)."""
+    """The boat's water, its cells and passes (straight ones first, then shoreline ones), and
+    the transit model that prices the ways between them."""
 
     water: Water = field(repr=False)
     cells: list[MonotoneCell] = field(repr=False)
     passes: list[Pass] = field(repr=False)
     straight_passes: int
     rings: int
+    transits: WaterTransits = field(repr=False)
 
 
 def layout_boat(
@@ -69,35 +71,49 @@ def layout_boat(
     shore_margin_m: float,
     launch_xy: tuple[float, float] | None,
 ) -> BoatLayout:
-    """Water, straight passes and shoreline passes of a boat plan (all in metres)."""
+    """Water, straight passes, shoreline passes and transits of a boat plan (all in metres).
+
+    Every step after the water needs only the water, and GEOS (like the numba kernels)
+    releases the GIL, so the steps run on threads, the longest chain first: the working
+    water then the reachable lake (which the pocket passes wait for); the shoreline rings
+    and the pockets' rings; the transits' navigation mesh; the water left out (reports
+    only). The straight passes, then the strips everything covers, are the main thread's.
+    The curved passes are numbered from 0 here and renumbered once checked
+    (``_inside_safe_water``).
+    """
     water = make_water(lake, shore_margin_m, turn_radius_m, swath_width_m, launch_xy)
     rings = ring_count(swath_width_m, turn_radius_m, shore_margin_m)
-    # the shoreline rings, the reachable lake, the pocket passes' rings and the straight passes
-    # need only the water: GEOS releases the GIL, so on threads. The curved passes are
-    # numbered from 0 here and renumbered once checked (_inside_safe_water).
     with ThreadPoolExecutor(2) as pool:
+        reachable_job = pool.submit(lambda: water.reachable_lake)
         shore_job = pool.submit(
             shoreline_passes, water, swath_width_m, turn_radius_m, rings, shore_margin_m, 0
         )
-        reachable_job = pool.submit(lambda: water.reachable_lake)
         ring_jobs = [
             pool.submit(pocket_rings, water, offset, turn_radius_m)
             for offset in pocket_offsets(swath_width_m, turn_radius_m, shore_margin_m)
         ]
+        transits_job = pool.submit(WaterTransits, water, turn_radius_m)
+        # last: by then the working water is built (a second thread would build it again)
+        unreachable_job = pool.submit(lambda: water.unreachable)
         inner = inner_region(water, swath_width_m, turn_radius_m, shore_margin_m)
         inner = inner.simplify(_SIMPLIFY_SWATHS * swath_width_m)
         parts = [g for g in shapely.get_parts(inner) if isinstance(g, Polygon) and g.area > 0]
         cells = decompose(MultiPolygon(parts), sweep_angle_rad) if parts else []
         straight = make_passes(cells, swath_width_m) if cells else []
         shore = shore_job.result()
-        reachable = reachable_job.result()
-        pocket_rings_ahead = [job.result() for job in ring_jobs]
-    covered = _strips(straight + shore, swath_width_m)
-    pockets = pocket_passes(
-        pocket_rings_ahead, reachable, covered, swath_width_m, turn_radius_m, len(shore)
-    )
-    curved = _inside_safe_water(shore + pockets, water, len(straight))
-    return BoatLayout(water, cells, straight + curved, len(straight), rings)
+        covered = _strips(straight + shore, swath_width_m)
+        pockets = pocket_passes(
+            [job.result() for job in ring_jobs],
+            reachable_job.result(),
+            covered,
+            swath_width_m,
+            turn_radius_m,
+            len(shore),
+        )
+        curved = _inside_safe_water(shore + pockets, water, len(straight))
+        transits = transits_job.result()
+        unreachable_job.result()
+    return BoatLayout(water, cells, straight + curved, len(straight), rings, transits)
 
 
 def _inside_safe_water(passes: list[Pass], water: Water, first_index: int) -> list[Pass]:

@@ -64,11 +64,15 @@ class WaterTransits:
 
     def clear_lines(self, xy: np.ndarray, points: np.ndarray) -> np.ndarray:
         """Which points (n, 2) a straight line from ``xy`` reaches inside safe water (both
-        ends in it, no edge met): there the water distance is the straight distance."""
+        ends in it, no edge met): there the water distance is the straight distance.
+
+        Only ``xy`` is tested against the water: a line from inside that meets no edge of
+        the boundary ends inside (the points' own tests were 0.9 s of Lake Murray's boat)."""
         points = np.asarray(points, dtype=float).reshape(-1, 2)
         start = np.broadcast_to(np.asarray(xy, dtype=float), points.shape)
-        inside = self.water.inside(points) & self.water.inside(start[:1])[0]
-        return inside & ~self._shore.lines_cross(start, points)
+        if not self.water.inside(start[:1])[0]:
+            return np.zeros(len(points), dtype=bool)
+        return ~self._shore.lines_cross(start, points)
 
     def word_lengths(self, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
         """Length of each transit (n, 3) -> (n, 3) where a Dubins word of it stays in safe

@@ -57,13 +57,35 @@ class Water:
     lake: Polygon | MultiPolygon = field(repr=False)
     shore_margin_m: float
     safe: Polygon = field(repr=False)
-    working: Polygon | MultiPolygon = field(repr=False)
     routing: Polygon = field(repr=False)
-    unreachable: tuple[UnreachableWater, ...]
     clearance_m: float
+    turn_radius_m: float
+    #: the pieces of safe water away from the launch's (cut off where the lake narrows)
+    cut_off: tuple[UnreachableWater, ...] = field(repr=False)
+    #: left-out water smaller than this is a sliver, not reported (m²)
+    report_min_m2: float
 
     def __post_init__(self) -> None:
         shapely.prepare(self.safe)  # every transit priced is checked against it: 2x faster
+
+    @cached_property
+    def working(self) -> Polygon | MultiPolygon:
+        """The safe water where a turning circle fits: the routing water dilated by the
+        clearance (kept inside the safe water). Only figures need it (the reachable lake, what
+        is too narrow, the planning outline), so it is built on demand, on the layout's
+        threads: Hartwell's 318,790 vertices take 2.3 s."""
+        if self.clearance_m <= 0:
+            return self.safe
+        return self.routing.buffer(self.clearance_m, _QUAD_SEGS).intersection(self.safe)
+
+    @cached_property
+    def unreachable(self) -> tuple[UnreachableWater, ...]:
+        """The water left out, piece by piece and why: cut off from the launch, or too narrow
+        to turn in (safe water outside the working water); slivers are not reported."""
+        narrow = self.safe.difference(self.working.buffer(1e-6))
+        reason = f"too narrow to turn in with a {self.turn_radius_m:g} m turn radius"
+        pieces = [*self.cut_off, *(_unreachable(p, reason) for p in _pieces(narrow))]
+        return tuple(u for u in pieces if u.area_m2 >= self.report_min_m2)
 
     def inset(self, distance_m: float) -> Polygon | MultiPolygon:
         """The working water ``distance_m`` in from its edge (at least the turning clearance).
@@ -125,11 +147,11 @@ def make_water(
         launch_xy = (float(edge[0]), float(edge[1]))
     launch = Point(launch_xy)
     safe = min(pieces, key=lambda p: p.distance(launch))
-    unreachable = [
+    cut_off = tuple(
         _unreachable(p, "cut off from the launch where the lake narrows below twice the margin")
         for p in pieces
         if p is not safe
-    ]
+    )
     clearance = clearance_radius(turn_radius_m)
     routing_all = _pieces(safe.buffer(-clearance, _QUAD_SEGS)) if clearance > 0 else [safe]
     if not routing_all:
@@ -139,21 +161,15 @@ def make_water(
         )
     # no launch given: the largest water, not the scrap of it nearest an arbitrary shore point
     routing = min(routing_all, key=lambda p: p.distance(launch)) if chosen else routing_all[0]
-    working = routing.buffer(clearance, _QUAD_SEGS).intersection(safe) if clearance > 0 else safe
-    narrow = safe.difference(working.buffer(1e-6))
-    unreachable += [
-        _unreachable(p, f"too narrow to turn in with a {turn_radius_m:g} m turn radius")
-        for p in _pieces(narrow)
-    ]
-    threshold = _REPORT_MIN_SWATHS2 * swath_width_m**2
     return Water(
         lake=lake,
         shore_margin_m=shore_margin_m,
         safe=safe,
-        working=working,
         routing=routing,
-        unreachable=tuple(u for u in unreachable if u.area_m2 >= threshold),
         clearance_m=clearance,
+        turn_radius_m=turn_radius_m,
+        cut_off=cut_off,
+        report_min_m2=_REPORT_MIN_SWATHS2 * swath_width_m**2,
     )
 
 

@@ -33,8 +33,10 @@ from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from mission_planner.coverage.graph import arrival_pose, departure_pose, entry_exit_arrays
+from mission_planner.coverage.lazy_kernels import cheapest_per_row
 from mission_planner.coverage.solvers import GtspProblem, GtspSolution, tour_cost
 from mission_planner.coverage.types import Pass, Pose, Segment
 
@@ -223,6 +225,8 @@ class _Pricer:
         self.problem = problem
         self.entries, self.exits = entry_exit_arrays(passes)
         self.cells = np.repeat([p.cell_index for p in passes], 2)
+        # the pass ends near a priced transit's, found for every raise (_spread)
+        self.trees = pose_trees(self.exits, self.entries)
         self.model = model
         self.start, self.end_xy = start, end_xy
         self.priced: set[tuple[int, int]] = set()
@@ -263,6 +267,7 @@ class _Pricer:
                         weights,
                         self.exits,
                         self.entries,
+                        self.trees,
                         self.cells,
                         u,
                         v,
@@ -309,17 +314,14 @@ class _Pricer:
 
 def _cheapest(weights: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
     """Each row's ``k`` lowest finite weights to another pass, as (rows, cols) index arrays."""
-    k = min(k, weights.shape[1] - 1)
-    rows = np.repeat(np.arange(len(weights)), k)
-    cols = np.argpartition(weights, k, axis=1)[:, :k].ravel()
-    keep = np.isfinite(weights[rows, cols]) & (rows // 2 != cols // 2)
-    return rows[keep], cols[keep]
+    return cheapest_per_row(weights, min(k, weights.shape[1] - 1))
 
 
 def _spread(
     weights: np.ndarray,
     exits: np.ndarray,
     entries: np.ndarray,
+    trees: tuple[cKDTree, cKDTree],
     cells: np.ndarray,
     u: int,
     v: int,
@@ -329,8 +331,9 @@ def _spread(
 ) -> None:
     """Raise the weights between exits near u and entries near v (and back) to their bound.
 
-    ``joined(xy, cell, points, cells)`` says which points a straight line from ``xy`` (of
-    ``cell``) reaches in the water: only those are near in the triangle inequality's sense.
+    ``trees`` index the exits' and the entries' positions. ``joined(xy, cell, points,
+    cells)`` says which points a straight line from ``xy`` (of ``cell``) reaches in the
+    water: only those are near in the triangle inequality's sense.
     """
     excess = real - slack - weights[u, v]
     if excess <= 0:
@@ -340,17 +343,36 @@ def _spread(
     # a way from near v's entry to near u's exit is bounded the same (from those two points)
     x_u, e_v, cu, cv = exits[u - 1, :2], entries[v - 1, :2], cells[u - 1], cells[v - 1]
     for a_xy, b_xy, cell_a, cell_b in ((x_u, e_v, cu, cv), (e_v, x_u, cv, cu)):
-        near_a = np.hypot(*(exits[:, :2] - a_xy).T)
-        near_b = np.hypot(*(entries[:, :2] - b_xy).T)
-        rows = np.flatnonzero(near_a < radius)
-        cols = np.flatnonzero(near_b < radius)
-        rows = rows[joined(a_xy, cell_a, exits[rows, :2], cells[rows])]
-        cols = cols[joined(b_xy, cell_b, entries[cols, :2], cells[cols])]
+        rows, near_a = _within(trees[0], exits, a_xy, radius)
+        cols, near_b = _within(trees[1], entries, b_xy, radius)
+        joined_a = joined(a_xy, cell_a, exits[rows, :2], cells[rows])
+        joined_b = joined(b_xy, cell_b, entries[cols, :2], cells[cols])
+        rows, near_a, cols, near_b = (
+            rows[joined_a],
+            near_a[joined_a],
+            cols[joined_b],
+            near_b[joined_b],
+        )
         if len(rows) == 0 or len(cols) == 0:
             continue
-        bound = real - slack - near_a[rows][:, None] - near_b[cols][None, :]
+        bound = real - slack - near_a[:, None] - near_b[None, :]
         block = weights[np.ix_(rows + 1, cols + 1)]
         weights[np.ix_(rows + 1, cols + 1)] = np.maximum(block, bound)
+
+
+def pose_trees(exits: np.ndarray, entries: np.ndarray) -> tuple[cKDTree, cKDTree]:
+    """Spatial indexes of the exits' and the entries' positions (for :func:`_spread`)."""
+    return cKDTree(exits[:, :2]), cKDTree(entries[:, :2])
+
+
+def _within(
+    tree: cKDTree, poses: np.ndarray, xy: np.ndarray, radius: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The poses (indices, in order) strictly within ``radius`` of ``xy``, and how far."""
+    found = np.sort(np.asarray(tree.query_ball_point(xy, radius), dtype=np.int64))
+    dist = np.hypot(*(poses[found, :2] - xy).T)
+    keep = dist < radius
+    return found[keep], dist[keep]
 
 
 def _edge_poses(

@@ -75,7 +75,8 @@ def test_a_detour_raises_its_neighbours_both_ways_from_the_transit_s_own_ends():
     def everywhere(xy, cell, points, point_cells):
         return np.ones(len(points), dtype=bool)
 
-    lazy._spread(weights, exits, entries, cells, u, v, real, 0.0, everywhere)
+    trees = lazy.pose_trees(exits, entries)
+    lazy._spread(weights, exits, entries, trees, cells, u, v, real, 0.0, everywhere)
     x_u, e_v = exits[u - 1, :2], entries[v - 1, :2]
     assert (weights > 0).sum() > 10  # neighbours of the detour went up
     for r in range(len(exits)):
