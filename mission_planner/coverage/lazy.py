@@ -133,7 +133,9 @@ def solve_lazily(
     ``FIRST_ROUND_SHARE`` of it, the later ones a share each of what is left (past it, a warm
     start only descends from the last tour; a cold one still gets ``COLD_ROUND_MIN_S``).
     Pricing is the transit model's work, not the search's: it is timed apart
-    (``LazyRounds.pricing_time_s``).
+    (``LazyRounds.pricing_time_s``). The first solve's lower bound holds for every later one
+    (weights only rise), so they take it as known instead of each proving a new one (on Lake
+    Murray's boat the proofs were 3.1 s of the 10 s search); the bound reported is the first's.
     """
     if end_xy is None:
         end_xy = (start.x_m, start.y_m) if isinstance(start, Pose) else start
@@ -143,6 +145,8 @@ def solve_lazily(
     pricing_s = time.perf_counter() - t_pricing
     solution = solve_once(problem, FIRST_ROUND_SHARE * time_limit_s, initial)
     solver_s = solution.solve_time_s
+    if solution.lower_bound is not None:  # the rounds only raise weights: it holds for them
+        problem = dataclasses.replace(problem, known_lower_bound=solution.lower_bound)
     for rounds in range(1, MAX_ROUNDS + EXTRA_ROUNDS + 1):
         t_pricing = time.perf_counter()
         tour = np.asarray(solution.tour)

@@ -186,7 +186,9 @@ def test_the_plan_file_carries_the_fence_and_rally_as_qgc_loads_them(boat, tmp_p
     assert all(len(v) == 2 for p in fence["polygons"] for v in p["polygon"])  # [lat, lon]
     assert doc["rallyPoints"]["version"] == 2
     assert all(len(p) == 3 for p in doc["rallyPoints"]["points"])
-    assert read_plan_safety(path) == (fenced.fence, fenced.rally)
+    # a .plan lists polygons, then circles: the zones come back in that order
+    qgc_order = sorted(fenced.fence.zones, key=lambda z: z.center is not None)
+    assert read_plan_safety(path) == (Geofence(tuple(qgc_order)), fenced.rally)
     assert fenced.rally[0].mission_item(0).command == MavCmd.NAV_RALLY_POINT
     assert RallyPoint(1.0, 2.0, 3.7).mission_item(0).z == 3.0  # AP_Rally keeps whole metres
 

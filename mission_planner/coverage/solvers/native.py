@@ -65,6 +65,7 @@ from mission_planner.coverage.solvers.native_kernels import (
     descend,
     finite_extent,
     ils,
+    nearest_per_row,
     seed_tour,
 )
 from mission_planner.coverage.solvers.problem import (
@@ -156,7 +157,9 @@ def _search(
     m = problem.n_clusters
     t0 = t_call  # the budget counts compiling, the construction and the first descent
     dist = cluster_distance_matrix(problem)
-    bound = assignment_bound(dist)
+    # an O(m^3) proof each time is a lazy round's largest setup cost: reuse one (see problem)
+    known = problem.known_lower_bound
+    bound = assignment_bound(dist) if known is None else known
     if not np.isfinite(bound):
         raise InfeasiblePlan(
             f"no tour exists over these {m} clusters: the missing arcs leave some cluster "
@@ -451,11 +454,7 @@ def _neighbour_lists(dist: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
     nb = np.empty((2, dist.shape[0], k), dtype=np.int64)
     nbd = np.empty((2, dist.shape[0], k))
     for side, d in enumerate((dist, np.ascontiguousarray(dist.T))):
-        idx = np.argpartition(d, k - 1, axis=1)[:, :k]
-        vals = np.take_along_axis(d, idx, axis=1)
-        order = np.argsort(vals, axis=1, kind="stable")
-        nb[side] = np.take_along_axis(idx, order, axis=1)
-        nbd[side] = np.take_along_axis(vals, order, axis=1)
+        nb[side], nbd[side] = nearest_per_row(d, k)
     return nb, nbd
 
 

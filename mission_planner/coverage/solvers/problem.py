@@ -26,6 +26,9 @@ class GtspProblem:
 
     weights: np.ndarray
     clusters: tuple[np.ndarray, ...]
+    #: A lower bound on the optimal cost already proved, for these weights or for lower ones
+    #: (lazy rounds only raise weights): a solver may take it instead of proving its own.
+    known_lower_bound: float | None = None
 
     def __post_init__(self) -> None:
         w = self.weights
