@@ -25,6 +25,7 @@ __all__ = [
     "departure_pose",
     "departure_poses",
     "entry_exit_arrays",
+    "start_weights",
     "steps_from_tour",
     "vertices_from_steps",
 ]
@@ -126,7 +127,7 @@ def build_problem(
         weights[1:, 1:] = dubins_length_matrix(exits, entries, turn_radius_m)
     else:
         weights[1:, 1:] = cache.matrix(exits, entries, turn_radius_m)
-    weights[0, 1:] = dubins_lengths(departure_poses(start, entries), entries, turn_radius_m)
+    weights[0, 1:] = start_weights(start, entries, turn_radius_m)
     if end_xy is None:
         end_xy = (start.x_m, start.y_m) if isinstance(start, Pose) else start
     if closed:
@@ -139,6 +140,15 @@ def build_problem(
         np.array([1 + 2 * i, 2 + 2 * i]) for i in range(len(passes))
     )
     return GtspProblem(weights=weights, clusters=clusters)
+
+
+def start_weights(
+    start: tuple[float, float] | Pose, entries: np.ndarray, turn_radius_m: float
+) -> np.ndarray:
+    """Row 0 of ``build_problem``'s weights: from the start to every entry. A problem built
+    before its start was known (the next part of a lake, see ``coverage.partition``) gets
+    its row here once it is."""
+    return dubins_lengths(departure_poses(start, entries), entries, turn_radius_m)
 
 
 def departure_poses(start: tuple[float, float] | Pose, entries: np.ndarray) -> np.ndarray:

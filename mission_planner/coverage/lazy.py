@@ -40,7 +40,15 @@ from mission_planner.coverage.lazy_kernels import cheapest_per_row
 from mission_planner.coverage.solvers import GtspProblem, GtspSolution, tour_cost
 from mission_planner.coverage.types import Pass, Pose, Segment
 
-__all__ = ["FAILED_TRANSIT_M", "LazyRounds", "TransitModel", "min_round_s", "solve_lazily"]
+__all__ = [
+    "FAILED_TRANSIT_M",
+    "LazyRounds",
+    "PricedAhead",
+    "TransitModel",
+    "min_round_s",
+    "price_ahead",
+    "solve_lazily",
+]
 
 #: Weight of a transit the model found no way through: a tour uses one only if it must.
 FAILED_TRANSIT_M = 1e9
@@ -119,6 +127,7 @@ def solve_lazily(
     price_returns: bool = True,
     initial: np.ndarray | None = None,
     warm: bool = False,
+    ahead: PricedAhead | None = None,
 ) -> tuple[GtspSolution, LazyRounds]:
     """Solve ``problem`` (built by ``build_problem`` from the same arguments) with real transits.
 
@@ -136,13 +145,17 @@ def solve_lazily(
     (``LazyRounds.pricing_time_s``). The first solve's lower bound holds for every later one
     (weights only rise), so they take it as known instead of each proving a new one (on Lake
     Murray's boat the proofs were 3.1 s of the 10 s search); the bound reported is the first's.
+    ``ahead``: this problem's :func:`price_ahead`, done already (e.g. on another thread while
+    an earlier part was solved); else it is done here.
     """
     if end_xy is None:
         end_xy = (start.x_m, start.y_m) if isinstance(start, Pose) else start
-    pricer = _Pricer(problem, passes, model, start, end_xy)
-    t_pricing = time.perf_counter()
-    raised = pricer.ahead()
-    pricing_s = time.perf_counter() - t_pricing
+    if ahead is None:
+        ahead = price_ahead(problem, passes, model, end_xy)
+    assert ahead.pricer.problem is problem, "priced ahead for another problem"
+    pricer = ahead.pricer
+    pricer.start = start
+    raised, pricing_s = ahead.raised, ahead.seconds
     solution = solve_once(problem, FIRST_ROUND_SHARE * time_limit_s, initial)
     solver_s = solution.solve_time_s
     if solution.lower_bound is not None:  # the rounds only raise weights: it holds for them
@@ -176,6 +189,29 @@ def solve_lazily(
         found = LazyRounds(solves, len(pricer.priced), raised, True, solver_s, pricing_s, closing)
         return solution, found
     raise AssertionError("unreachable")  # pragma: no cover
+
+
+@dataclass(frozen=True)
+class PricedAhead:
+    """A problem's likely transits priced before its first solve (:meth:`_Pricer.ahead`):
+    the pricer that did it, how many weights went up, and in how long."""
+
+    pricer: _Pricer
+    raised: int
+    seconds: float
+
+
+def price_ahead(
+    problem: GtspProblem,
+    passes: list[Pass],
+    model: TransitModel,
+    end_xy: tuple[float, float],
+) -> PricedAhead:
+    """Price ``problem``'s likely transits (pass to pass: its start may not be known yet)."""
+    t0 = time.perf_counter()
+    pricer = _Pricer(problem, passes, model, None, end_xy)
+    raised = pricer.ahead()
+    return PricedAhead(pricer, raised, time.perf_counter() - t0)
 
 
 #: Weight of an unpriced transit in the closing solve: no tour of priced ones is that long.
@@ -223,9 +259,10 @@ class _Pricer:
         problem: GtspProblem,
         passes: list[Pass],
         model: TransitModel,
-        start: tuple[float, float] | Pose,
+        start: tuple[float, float] | Pose | None,
         end_xy: tuple[float, float],
     ) -> None:
+        """``start`` may wait (None) until the first solve: pricing ahead needs no start."""
         self.problem = problem
         self.entries, self.exits = entry_exit_arrays(passes)
         self.cells = np.repeat([p.cell_index for p in passes], 2)
@@ -384,11 +421,12 @@ def _edge_poses(
     v: int,
     entries: np.ndarray,
     exits: np.ndarray,
-    start: tuple[float, float] | Pose,
+    start: tuple[float, float] | Pose | None,
     end_xy: tuple[float, float],
 ) -> tuple[Pose, Pose]:
     """The poses an edge joins, as ``build_problem`` weighs it (vertex 0: start or end)."""
     if u == 0:
+        assert start is not None, "an edge from the start priced before the start is known"
         target = Pose(*entries[v - 1])
         source = start if isinstance(start, Pose) else departure_pose(start, target)
         return source, target

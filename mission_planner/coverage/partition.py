@@ -4,8 +4,9 @@ The dense GTSP needs (2n + 1)^2 weights: 0.9 GB at 5,000 passes, 17 GB at 23,000
 60 m). Above ``DENSE_MAX_PASSES`` the passes are split by recursive bisection of their midpoints
 into parts of at most ``max_part`` passes, the parts are ordered by a small TSP over their
 centroids from the start, and each part is solved as its own dense GTSP: from the pose where the
-previous part ended (with its heading) to the centroid of the next part. Only one part's matrix
-exists at a time. What this gives up: tours that weave between parts; the price is measured in
+previous part ended (with its heading) to the centroid of the next part. Two parts' matrices
+exist at a time: the next part's is built, and its transits priced ahead, on a thread while
+this one is solved. What this gives up: tours that weave between parts; the price is measured in
 bench/scale.py against the whole-lake solve where both fit.
 
 ``transit_lower_bound`` is valid for the whole problem at any size: every pass is entered once,
@@ -17,7 +18,9 @@ the tour's transit from below.
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+import threading
+from concurrent.futures import ThreadPoolExecutor
+from typing import Any, NamedTuple
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -27,12 +30,15 @@ from mission_planner.coverage.graph import (
     build_problem,
     departure_poses,
     entry_exit_arrays,
+    start_weights,
     steps_from_tour,
 )
 from mission_planner.coverage.lazy import (
     LazyRounds,
+    PricedAhead,
     TransitModel,
     min_round_s,
+    price_ahead,
     solve_lazily,
 )
 from mission_planner.coverage.reductions import reduce
@@ -127,48 +133,73 @@ def solve_in_parts(
     mids = _midpoints(passes)
     centroids = np.array([mids[part].mean(axis=0) for part in parts])
     order = _order_parts(centroids, start_xy, solver, seed, iterations)
+    shared = None if transits is None else _OneAtATime(transits)
+
+    def prepare(rank: int) -> _Prepared:
+        """Part ``rank``'s problem (its start row waits for the part before it to end) and,
+        with a transit model, its transits priced ahead."""
+        sub = [passes[int(i)] for i in parts[order[rank]]]
+        last = rank + 1 == len(order)
+        end = start_xy if last else tuple(centroids[order[rank + 1]])
+        provisional = tuple(centroids[order[rank]])  # replaced by where the last part ends
+        problem = build_problem(
+            sub, provisional, turn_radius_m, end_xy=end, closed=closed or not last
+        )
+        if graph != "complete":
+            problem = reduce(problem, graph)
+        ahead = None if shared is None else price_ahead(problem, sub, shared, end)
+        return _Prepared(sub, end, problem, ahead)
+
     steps: list[TourStep] = []
     here: tuple[float, float] | Pose = start_xy
     done = 0
     solver_s = 0.0
     part_rounds: list[LazyRounds] = []
-    for rank, k in enumerate(order):
-        part = parts[k]
-        sub = [passes[int(i)] for i in part]
-        last = rank + 1 == len(order)
-        end = start_xy if last else tuple(centroids[order[rank + 1]])
-        problem = build_problem(sub, here, turn_radius_m, end_xy=end, closed=closed or not last)
-        if graph != "complete":
-            problem = reduce(problem, graph)
-        # what is left of the limit, shared by passes: one slow part does not starve the rest
-        # for long, and the parts together stay within it
-        left = time_limit_s - solver_s
-        share = max(left * len(part) / (len(passes) - done), min_round_s(solver in WARM_STARTS))
-        if transits is None:
-            solution = solve(problem, solver, time_limit_s=share, seed=seed, iterations=iterations)
-            solver_s += solution.solve_time_s
-        else:
-            solution, rounds = solve_lazily(
-                problem,
-                sub,
-                here,
-                end,
-                transits,
-                lambda p, t, warm: solve(
-                    p, solver, time_limit_s=t, seed=seed, initial=warm, iterations=iterations
-                ),
-                share,
-                price_returns=last and closed,
-                warm=solver in WARM_STARTS,
-            )
-            solver_s += rounds.solver_time_s
-            part_rounds.append(rounds)
-        for step in steps_from_tour(solution.tour):
-            steps.append(TourStep(int(part[step.pass_index]), step.reverse))
-        here = passes[steps[-1].pass_index].exit(steps[-1].reverse)
-        done += len(part)
-        if progress is not None:
-            progress(done / len(passes), None)
+    # the next part is prepared on a thread while this one is solved: Dubins weights and
+    # pricing ahead need only its passes (numba and GEOS release the GIL, and the solver's
+    # walks are compiled), so two parts' matrices exist at a time
+    with ThreadPoolExecutor(1) as preparing:
+        upcoming = preparing.submit(prepare, 0)
+        for rank, k in enumerate(order):
+            part = parts[k]
+            ready = upcoming.result()
+            if rank + 1 < len(order):
+                upcoming = preparing.submit(prepare, rank + 1)
+            sub, end, problem = ready.passes, ready.end, ready.problem
+            problem.weights[0, 1:] = start_weights(here, entry_exit_arrays(sub)[0], turn_radius_m)
+            last = rank + 1 == len(order)
+            # what is left of the limit, shared by passes: one slow part does not starve the
+            # rest for long, and the parts together stay within it
+            left = time_limit_s - solver_s
+            share = max(left * len(part) / (len(passes) - done), min_round_s(solver in WARM_STARTS))
+            if shared is None:
+                solution = solve(
+                    problem, solver, time_limit_s=share, seed=seed, iterations=iterations
+                )
+                solver_s += solution.solve_time_s
+            else:
+                solution, rounds = solve_lazily(
+                    problem,
+                    sub,
+                    here,
+                    end,
+                    shared,
+                    lambda p, t, warm: solve(
+                        p, solver, time_limit_s=t, seed=seed, initial=warm, iterations=iterations
+                    ),
+                    share,
+                    price_returns=last and closed,
+                    warm=solver in WARM_STARTS,
+                    ahead=ready.ahead,
+                )
+                solver_s += rounds.solver_time_s
+                part_rounds.append(rounds)
+            for step in steps_from_tour(solution.tour):
+                steps.append(TourStep(int(part[step.pass_index]), step.reverse))
+            here = passes[steps[-1].pass_index].exit(steps[-1].reverse)
+            done += len(part)
+            if progress is not None:
+                progress(done / len(passes), None)
     lazy = None
     if part_rounds:
         lazy = LazyRounds(
@@ -181,6 +212,35 @@ def solve_in_parts(
             closing_round=any(r.closing_round for r in part_rounds),
         )
     return PartsTour(tuple(steps), solver_s, lazy)
+
+
+class _Prepared(NamedTuple):
+    """A part ready to solve but for its start row (see ``solve_in_parts``)."""
+
+    passes: list[Pass]
+    end: tuple[float, float]
+    problem: GtspProblem
+    ahead: PricedAhead | None
+
+
+class _OneAtATime:
+    """A transit model shared by the thread solving a part and the one pricing the next part
+    ahead: one call at a time (a model keeps caches and its searches' scratch arrays)."""
+
+    def __init__(self, model: TransitModel) -> None:
+        self._model = model
+        self._lock = threading.Lock()
+
+    def __getattr__(self, name: str) -> Any:
+        found = getattr(self._model, name)
+        if not callable(found):
+            return found
+
+        def one_at_a_time(*args: Any, **kwargs: Any) -> Any:
+            with self._lock:
+                return found(*args, **kwargs)
+
+        return one_at_a_time
 
 
 def transit_lower_bound(
