@@ -36,7 +36,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from mission_planner.coverage.graph import arrival_pose, departure_pose, entry_exit_arrays
-from mission_planner.coverage.lazy_kernels import cheapest_per_row
+from mission_planner.coverage.smallest import nearest_per_row
 from mission_planner.coverage.solvers import GtspProblem, GtspSolution, tour_cost
 from mission_planner.coverage.types import Pass, Pose, Segment
 
@@ -355,7 +355,12 @@ class _Pricer:
 
 def _cheapest(weights: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
     """Each row's ``k`` lowest finite weights to another pass, as (rows, cols) index arrays."""
-    return cheapest_per_row(weights, min(k, weights.shape[1] - 1))
+    k = min(k, weights.shape[1] - 1)
+    cols, values = nearest_per_row(weights, k)
+    rows = np.repeat(np.arange(len(weights)), k)
+    cols, values = cols.ravel(), values.ravel()
+    keep = np.isfinite(values) & (rows // 2 != cols // 2)
+    return rows[keep], cols[keep]
 
 
 def _spread(

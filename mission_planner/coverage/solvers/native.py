@@ -55,6 +55,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
+from mission_planner.coverage.smallest import nearest_per_row
 from mission_planner.coverage.solvers.lower_bound import (
     assignment_bound,
     cluster_distance_matrix,
@@ -65,7 +66,6 @@ from mission_planner.coverage.solvers.native_kernels import (
     descend,
     finite_extent,
     ils,
-    nearest_per_row,
     seed_tour,
 )
 from mission_planner.coverage.solvers.problem import (

@@ -18,7 +18,6 @@ __all__ = [
     "descend",
     "finite_extent",
     "ils",
-    "nearest_per_row",
     "seed_tour",
 ]
 
@@ -117,33 +116,6 @@ def _best_between(w, cstart, cmem, c, a, b):  # pragma: no cover
             best = d
             bx = x
     return best, bx
-
-
-@njit(cache=True, nogil=True)
-def nearest_per_row(d, k):  # pragma: no cover - each row's k smallest, ascending (ties: by column)
-    # one pass a row keeping the k best so far: argpartition and argsort took 44 ms a solve
-    # on Lake Murray's boat parts (1,900 clusters), and a lazy round solves 36 times
-    n, m = d.shape
-    idx = np.empty((n, k), dtype=np.int64)
-    val = np.empty((n, k))
-    for r in range(n):
-        held = 0
-        for c in range(m):
-            x = d[r, c]
-            if held < k:
-                j = held
-                held += 1
-            elif x < val[r, k - 1]:
-                j = k - 1
-            else:
-                continue
-            while j > 0 and val[r, j - 1] > x:
-                val[r, j] = val[r, j - 1]
-                idx[r, j] = idx[r, j - 1]
-                j -= 1
-            val[r, j] = x
-            idx[r, j] = c
-    return idx, val
 
 
 @njit(cache=True, nogil=True)
