@@ -11,10 +11,12 @@ pass like any other, drivable both ways: the tour decides when to drive it.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
+import numpy as np
 import shapely
-from shapely.geometry import MultiPolygon, Polygon
+from shapely.geometry import LineString, MultiPolygon, Polygon
+from shapely.geometry.base import BaseGeometry
 
 from mission_planner.boat.fillet import fillet_polyline
 from mission_planner.boat.water import Water, clearance_radius
@@ -170,10 +172,10 @@ def pocket_passes(
     for level, here in enumerate(rings):
         if gaps.is_empty:
             break
-        near = gaps.buffer(swath_width_m / 2, _QUAD_SEGS)
+        near = _near_gaps(gaps.buffer(swath_width_m / 2, _QUAD_SEGS))
         new_lines = []
         for ring in here:
-            for piece in shapely.get_parts(ring.intersection(near)):
+            for piece in shapely.get_parts(near(ring)):
                 if piece.geom_type != "LineString" or piece.length < shortest:
                     continue
                 xy = shapely.get_coordinates(piece.simplify(_SIMPLIFY_SWATHS * swath_width_m))
@@ -189,13 +191,32 @@ def pocket_passes(
     return passes
 
 
+def _near_gaps(near: Polygon | MultiPolygon) -> Callable[[BaseGeometry], BaseGeometry]:
+    """``ring -> ring ∩ near``, each ring against only the pieces of ``near`` it meets (an
+    index of them): Hartwell's 110 rings against all 1,931 pieces (264,000 vertices) took
+    1.23 s, against their own 0.12 s."""
+    pieces = shapely.get_parts(near)
+    index = shapely.STRtree(pieces)
+
+    def clip(ring: BaseGeometry) -> BaseGeometry:
+        met = np.sort(index.query(ring, predicate="intersects"))
+        if len(met) == 0:
+            return LineString()
+        return ring.intersection(
+            pieces[met[0]] if len(met) == 1 else MultiPolygon(list(pieces[met]))
+        )
+
+    return clip
+
+
 def _gaps(
     reachable: Polygon | MultiPolygon, covered: Polygon | MultiPolygon, swath_width_m: float
 ) -> Polygon | MultiPolygon:
-    """Uncovered reachable water, less slivers (under a hundredth of a square swath)."""
-    left = reachable.difference(covered)
-    keep = [g for g in shapely.get_parts(left) if g.area >= _GAP_MIN_SWATHS2 * swath_width_m**2]
-    return shapely.union_all(keep) if keep else Polygon()
+    """Uncovered reachable water, less slivers (under a hundredth of a square swath): the
+    parts of one difference, so disjoint already (a union of them took Hartwell 0.4 s)."""
+    parts = shapely.get_parts(reachable.difference(covered))
+    keep = parts[shapely.area(parts) >= _GAP_MIN_SWATHS2 * swath_width_m**2]
+    return MultiPolygon(list(keep)) if len(keep) else Polygon()
 
 
 def _offset_rings(water: Water, offset_m: float, clearance_m: float) -> list:
