@@ -35,6 +35,11 @@ __all__ = ["CHECK_SPACING_M", "WaterTransits"]
 
 #: Curved passes and fences are checked against safe water every this many metres.
 CHECK_SPACING_M = 1.0
+#: The navigation mesh triangulates the routing water simplified by this much (metres): far
+#: inside the turning clearance the routing water keeps from the shore, and every routed
+#: transit is checked exactly against the safe water anyway. Hartwell's routing water:
+#: 159,353 vertices -> 83,660, its mesh built in 1.0 s instead of 2.8 s.
+MESH_SIMPLIFY_M = 0.1
 # Where the connectors land on the first and last legs of a routed path, in turn radii from
 # the leg's end, in the order tried (the first safe one is taken: they differ by a few radii).
 _LANDINGS = ((2, 2), (1, 1), (4, 4), (2, 1), (1, 2), (0.5, 0.5), (4, 2), (2, 4), (8, 8))
@@ -46,7 +51,10 @@ class WaterTransits:
     def __init__(self, water: Water, turn_radius_m: float) -> None:
         self.water = water
         self.turn_radius_m = turn_radius_m
-        self.mesh = NavMesh(water.routing)
+        #: the water the mesh triangulates (the routing water, simplified): points a route
+        #: starts or ends at are snapped into it
+        self.mesh_water = water.routing.simplify(MESH_SIMPLIFY_M)
+        self.mesh = NavMesh(self.mesh_water)
         self._shore = ShoreIndex(water.safe)
         # length and path rows of each transit priced (rows None: a Dubins word, in _words)
         self._cache: dict[tuple[float, ...], tuple[float, np.ndarray | None]] = {}
@@ -219,4 +227,4 @@ class WaterTransits:
         xy = (pose.x_m, pose.y_m)
         if self.mesh.locate(xy) is not None:
             return xy
-        return inside_point(self.water.routing, Point(xy))
+        return inside_point(self.mesh_water, Point(xy))

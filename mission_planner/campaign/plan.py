@@ -72,7 +72,7 @@ def plan_campaign(
     seed: int = 0,
 ) -> Campaign:
     """The campaign of ``result`` (a Plan): one builder per vehicle (see module docstring)."""
-    water = None if result.transits is None else result.transits.water.routing
+    water = None if result.transits is None else result.transits.mesh_water
     depth = result.turn_radius_m
     figures = [b.figures(tour.steps) for b, tour in zip(builders, result.tours, strict=True)]
     if launches:

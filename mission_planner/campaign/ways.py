@@ -203,7 +203,7 @@ def _routes(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Lengths and item estimates of the ways between the site and each pose."""
     r = transits.turn_radius_m
-    targets = _into(transits.water.routing, poses[:, :2])
+    targets = _into(transits.mesh_water, poses[:, :2])
     routes = transits.mesh.routes_from(xy, targets)
     length = np.full(len(poses), np.inf)
     items = np.zeros(len(poses), dtype=np.int64)
