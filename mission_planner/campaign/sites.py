@@ -40,7 +40,7 @@ def sites_from_lonlat(
     depth_m: float = 0.0,
 ) -> tuple[LaunchSite, ...]:
     """The given sites, checked against the lake and snapped into ``water`` (a Polygon, the
-    transits' routing water) when there is one."""
+    water the transits' mesh covers: ``WaterTransits.mesh_water``) when there is one."""
     sites = []
     for k, (lon, lat) in enumerate(lonlats):
         where = f"launch site {k + 1} ({lon:g},{lat:g})"
