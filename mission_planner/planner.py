@@ -18,13 +18,14 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from concurrent.futures import Executor
+from concurrent.futures import Executor, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path as FilePath
 from typing import Any
 
 import numpy as np
 import shapely
+from shapely.geometry.base import BaseGeometry
 
 from mission_planner.boat import BoatLayout, Water, WaterTransits, boat_checks
 from mission_planner.boat.checks import inside_share
@@ -261,8 +262,10 @@ def _solve_one(
         trim_rounds = trimmed.rounds
     else:
         solved = solve_tour(passes, start, r, transits=layout.transits, **common)
-        drive = None if layout.transits is None else layout.transits.path
-        path = tour_to_path(solved.tour, passes, r, drive)
+        path = solved.path
+        if path is None:
+            drive = None if layout.transits is None else layout.transits.path
+            path = tour_to_path(solved.tour, passes, r, drive)
     figures = SolveFigures(
         solver=solved.solver,
         solve_mode=solved.mode,
@@ -325,15 +328,22 @@ def _checked_summary(
     checks (an unsafe path raises), and every figure of the plan."""
     paths = solved.paths
     union = Path(tuple(seg for p in paths for seg in p.segments))
-    covered, missed = coverage_fraction(area.polygon, union, request.swath_width)
+    boat = None
+    # the coverage on a thread while a boat's path is checked: each has single-threaded
+    # steps (the cascaded union, the deep-water buffer) the other fills (Hartwell's boat:
+    # the checks 7.0 -> 5.2 s on 2 cores)
+    with ThreadPoolExecutor(1) as pool:
+        coverage = pool.submit(coverage_fraction, area.polygon, union, request.swath_width)
+        if layout.boat is not None and layout.transits is not None:
+            assert layout.launch_xy is not None
+            moved = math.dist(layout.launch_xy, layout.start_xy)
+            boat = _boat_figures(
+                area, layout.boat, layout.transits, paths, lambda: coverage.result()[1], moved
+            )
+        covered = coverage.result()[0]
     _check_target(covered, request.coverage_target)
     longest = max(p.length_m for p in paths)
     speed = request.speed_m_s
-    boat = None
-    if layout.boat is not None and layout.transits is not None:
-        assert layout.launch_xy is not None
-        moved = math.dist(layout.launch_xy, layout.start_xy)
-        boat = _boat_figures(area, layout.boat, layout.transits, paths, missed, moved)
     summary = PlanSummary(
         vehicle=request.vehicle,
         area_km2=area.area_m2 / 1e6,
@@ -479,10 +489,11 @@ def _boat_figures(
     layout: BoatLayout,
     transits: WaterTransits,
     paths: tuple[Path, ...],
-    missed: Any,
+    missed: Callable[[], BaseGeometry],
     launch_moved_m: float,
 ) -> BoatFigures:
-    """The boat's independent checks, its pass counts and the water it cannot reach."""
+    """The boat's independent checks, its pass counts and the water it cannot reach
+    (``missed``: the lake the coverage check left uncovered, asked for last)."""
     water = layout.water
     unreachable = []
     for u in water.unreachable:

@@ -52,15 +52,18 @@ class BoatChecks:
     unreachable_area_m2: float
 
 
-def boat_checks(water: Water, paths: tuple[Path, ...], missed: BaseGeometry) -> BoatChecks:
+def boat_checks(
+    water: Water, paths: tuple[Path, ...], missed: Callable[[], BaseGeometry]
+) -> BoatChecks:
     """Share of path samples in safe water, closest approach to shore, reachable coverage.
 
-    ``missed`` is the part of the lake the plan's verification found uncovered.
+    ``missed()`` is the part of the lake the plan's verification found uncovered, asked for
+    after the path's own checks (so the caller can compute it meanwhile, on another thread).
     """
     inside, first = inside_share(water, paths)
     closest = _closest_approach(water, paths)
     reachable = water.reachable_lake
-    missed_here = shapely.intersection(missed, reachable).area
+    missed_here = shapely.intersection(missed(), reachable).area
     return BoatChecks(
         inside_safe_fraction=inside,
         first_outside_xy=first,

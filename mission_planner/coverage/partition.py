@@ -58,6 +58,10 @@ __all__ = [
 DENSE_MAX_PASSES = 4000
 #: Largest part of a lake solved in parts (each one a dense GTSP of its own).
 PART_MAX_PASSES = 2000
+#: The parts' visiting order is searched this many perturbations per part (within a second):
+#: on 8 to 64 random centroids the same order as a whole second's search, in 15-280 ms
+#: (Hartwell's boat: 8 parts, 1.0 s -> 0.02 s).
+ORDER_ITERATIONS_PER_PART = 100
 
 
 class PartsTour(NamedTuple):
@@ -98,7 +102,10 @@ def _order_parts(
     seed: int,
     iterations: int | None = None,
 ) -> list[int]:
-    """Visiting order of the parts: a TSP over their centroids from the start point."""
+    """Visiting order of the parts: a TSP over their centroids from the start point, searched
+    for at most ``ORDER_ITERATIONS_PER_PART`` perturbations a part (fewer with ``iterations``)."""
+    bound = ORDER_ITERATIONS_PER_PART * len(centroids)
+    iterations = bound if iterations is None else min(iterations, bound)
     pts = np.vstack([np.asarray(start_xy)[None, :], centroids])
     weights = np.linalg.norm(pts[:, None, :] - pts[None, :, :], axis=2)
     np.fill_diagonal(weights, np.inf)

@@ -33,7 +33,7 @@ from mission_planner.coverage.solvers import (
 )
 from mission_planner.coverage.solvers.lower_bound import bound_method
 from mission_planner.coverage.tour import tour_to_path
-from mission_planner.coverage.types import Pass, Pose, Tour, TourStep
+from mission_planner.coverage.types import Pass, Path, Pose, Tour, TourStep
 from mission_planner.errors import InfeasiblePlan, SolverGaveUp
 
 __all__ = ["GEOMETRIC_BOUND", "SolvedTour", "solve_tour"]
@@ -44,7 +44,9 @@ GEOMETRIC_BOUND = "geometric: the cheapest Dubins way into every pass"
 
 @dataclass(frozen=True)
 class SolvedTour:
-    """A tour with how it was found: solver, mode (``dense`` or ``parts``) and solve time."""
+    """A tour with how it was found: solver, mode (``dense`` or ``parts``) and solve time,
+    and its path where the solve had to build it for the transit length (in parts, or with
+    a transit model): callers take it rather than build it again (1 s on Hartwell's boat)."""
 
     tour: Tour
     solver: str
@@ -52,6 +54,7 @@ class SolvedTour:
     solve_time_s: float
     lazy: LazyRounds | None = None
     bound_method: str = GEOMETRIC_BOUND
+    path: Path | None = None
 
 
 def solve_tour(
@@ -105,7 +108,9 @@ def solve_tour(
         steps = parts.steps
         path = tour_to_path(Tour(start, steps, 0.0, closed=closed), passes, turn_radius_m, drive)
         tour = Tour(start, steps, path.transit_length_m, "feasible", bound, closed)
-        return SolvedTour(tour, solver, "parts", parts.solver_time_s, parts.lazy, GEOMETRIC_BOUND)
+        return SolvedTour(
+            tour, solver, "parts", parts.solver_time_s, parts.lazy, GEOMETRIC_BOUND, path
+        )
     problem = build_problem(passes, start_xy, turn_radius_m, closed=closed, cache=weights)
     if graph != "complete":
         problem = reduce(problem, graph)
@@ -161,14 +166,14 @@ def solve_tour(
     exact = lazy is None or (lazy.converged and not lazy.closing_round)
     status = solution.status if graph == "complete" and exact else "feasible"
     steps = steps_from_tour(solution.tour)
-    transit = solution.cost
+    transit, path = solution.cost, None
     if transits is not None:  # the last round's weights may still hold unpriced Dubins lengths
         drive = transits.path
-        transit = tour_to_path(Tour(start, steps, 0.0, closed=closed), passes, turn_radius_m, drive)
-        transit = transit.transit_length_m
+        path = tour_to_path(Tour(start, steps, 0.0, closed=closed), passes, turn_radius_m, drive)
+        transit = path.transit_length_m
     tour = Tour(start, steps, transit, status, bound, closed)
     seconds = solution.solve_time_s if lazy is None else lazy.solver_time_s
-    return SolvedTour(tour, solution.solver, "dense", seconds, lazy, method)
+    return SolvedTour(tour, solution.solver, "dense", seconds, lazy, method, path)
 
 
 def _solver_bound_method(solution: GtspSolution, n_clusters: int) -> str:
