@@ -96,7 +96,7 @@ def layout_boat(
         # last: by then the working water is built (a second thread would build it again)
         unreachable_job = pool.submit(lambda: water.unreachable)
         inner = inner_region(water, swath_width_m, turn_radius_m, shore_margin_m)
-        inner = inner.simplify(_SIMPLIFY_SWATHS * swath_width_m)
+        inner = shapely.simplify(inner, _SIMPLIFY_SWATHS * swath_width_m)
         parts = [g for g in shapely.get_parts(inner) if isinstance(g, Polygon) and g.area > 0]
         cells = decompose(MultiPolygon(parts), sweep_angle_rad) if parts else []
         straight = make_passes(cells, swath_width_m) if cells else []

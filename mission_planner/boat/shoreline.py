@@ -107,7 +107,7 @@ def shoreline_passes(
     for k in range(rings):
         offset = ring_offset(k, swath_width_m, turn_radius_m, shore_margin_m)
         for ring in _offset_rings(water, offset, clearance):
-            xy = shapely.get_coordinates(ring.simplify(_SIMPLIFY_SWATHS * swath_width_m))
+            xy = shapely.get_coordinates(shapely.simplify(ring, _SIMPLIFY_SWATHS * swath_width_m))
             route = fillet_polyline(xy, turn_radius_m, COVERAGE, closed=True)
             for piece in split_route(route, CHUNK_SWATHS * swath_width_m):
                 passes.append(_curved_pass(first_index + len(passes), piece, swath_width_m))
@@ -178,7 +178,8 @@ def pocket_passes(
             for piece in shapely.get_parts(near(ring)):
                 if piece.geom_type != "LineString" or piece.length < shortest:
                     continue
-                xy = shapely.get_coordinates(piece.simplify(_SIMPLIFY_SWATHS * swath_width_m))
+                simple = shapely.simplify(piece, _SIMPLIFY_SWATHS * swath_width_m)
+                xy = shapely.get_coordinates(simple)
                 route = fillet_polyline(xy, turn_radius_m, COVERAGE)
                 if not route:
                     continue
@@ -186,7 +187,7 @@ def pocket_passes(
                 new_lines.append(piece)
         if new_lines and level < len(rings) - 1:  # the gaps left matter to a next level only
             strips = buffer_lines(new_lines, swath_width_m / 2, _QUAD_SEGS)
-            covered = covered.union(strips)
+            covered = shapely.union(covered, strips)
             gaps = _gaps(reachable, covered, swath_width_m)
     return passes
 
@@ -202,8 +203,8 @@ def _near_gaps(near: Polygon | MultiPolygon) -> Callable[[BaseGeometry], BaseGeo
         met = np.sort(index.query(ring, predicate="intersects"))
         if len(met) == 0:
             return LineString()
-        return ring.intersection(
-            pieces[met[0]] if len(met) == 1 else MultiPolygon(list(pieces[met]))
+        return shapely.intersection(
+            ring, pieces[met[0]] if len(met) == 1 else MultiPolygon(list(pieces[met]))
         )
 
     return clip
@@ -214,7 +215,7 @@ def _gaps(
 ) -> Polygon | MultiPolygon:
     """Uncovered reachable water, less slivers (under a hundredth of a square swath): the
     parts of one difference, so disjoint already (a union of them took Hartwell 0.4 s)."""
-    parts = shapely.get_parts(reachable.difference(covered))
+    parts = shapely.get_parts(shapely.difference(reachable, covered))
     keep = parts[shapely.area(parts) >= _GAP_MIN_SWATHS2 * swath_width_m**2]
     return MultiPolygon(list(keep)) if len(keep) else Polygon()
 

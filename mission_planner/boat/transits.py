@@ -20,6 +20,7 @@ import math
 import time
 
 import numpy as np
+import shapely
 from shapely.geometry import Point
 
 from mission_planner.boat.fillet import fillet_rows
@@ -53,7 +54,7 @@ class WaterTransits:
         self.turn_radius_m = turn_radius_m
         #: the water the mesh triangulates (the routing water, simplified): points a route
         #: starts or ends at are snapped into it
-        self.mesh_water = water.routing.simplify(MESH_SIMPLIFY_M)
+        self.mesh_water = shapely.simplify(water.routing, MESH_SIMPLIFY_M)
         self.mesh = NavMesh(self.mesh_water)
         self._shore = ShoreIndex(water.safe)
         # length and path rows of each transit priced (rows None: a Dubins word, in _words)

@@ -76,13 +76,13 @@ class Water:
         threads: Hartwell's 318,790 vertices take 2.3 s."""
         if self.clearance_m <= 0:
             return self.safe
-        return self.routing.buffer(self.clearance_m, _QUAD_SEGS).intersection(self.safe)
+        return shapely.intersection(self.routing.buffer(self.clearance_m, _QUAD_SEGS), self.safe)
 
     @cached_property
     def unreachable(self) -> tuple[UnreachableWater, ...]:
         """The water left out, piece by piece and why: cut off from the launch, or too narrow
         to turn in (safe water outside the working water); slivers are not reported."""
-        narrow = self.safe.difference(self.working.buffer(1e-6))
+        narrow = shapely.difference(self.safe, self.working.buffer(1e-6))
         reason = f"too narrow to turn in with a {self.turn_radius_m:g} m turn radius"
         pieces = [*self.cut_off, *(_unreachable(p, reason) for p in _pieces(narrow))]
         return tuple(u for u in pieces if u.area_m2 >= self.report_min_m2)
@@ -118,8 +118,8 @@ class Water:
         simplified by ``REACHABLE_SIMPLIFY_M``: the turning-clearance buffer that made it
         leaves ~140,000 nearly collinear vertices on Lake Murray's outline, and GEOS buffers
         them in 7.3 s; simplified, in 0.6 s, and the region moves by 1 m² in 198 km²."""
-        working = self.working.simplify(REACHABLE_SIMPLIFY_M)
-        return self.lake.intersection(working.buffer(self.shore_margin_m, _QUAD_SEGS))
+        working = shapely.simplify(self.working, REACHABLE_SIMPLIFY_M)
+        return shapely.intersection(self.lake, working.buffer(self.shore_margin_m, _QUAD_SEGS))
 
 
 def make_water(
