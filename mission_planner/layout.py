@@ -16,7 +16,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from shapely.geometry import MultiPolygon, Point
+from shapely.geometry import MultiPolygon, Point, Polygon
 from shapely.ops import nearest_points
 
 from mission_planner.boat import BoatLayout, WaterTransits
@@ -55,17 +55,27 @@ class Layout:
 
     ``transits`` is None for a free plane (Dubins transits); ``boat`` and ``fence_water`` say
     which strategy made it, for the checks; ``launch_xy`` is where a boat was put in, before
-    it was moved into routing water.
+    it was moved into routing water. ``planned_in``: the outline the passes were laid in, or
+    None for a boat's, its working water (a figure only, built when asked: see
+    :attr:`outline`).
     """
 
     cells: list[Cell]
     passes: list[Pass]
     start_xy: tuple[float, float]
-    outline: MultiPolygon
+    planned_in: MultiPolygon | None
     transits: WaterTransits | None = None
     boat: BoatLayout | None = None
     fence_water: Water | None = None
     launch_xy: tuple[float, float] | None = None
+
+    @property
+    def outline(self) -> Polygon | MultiPolygon:
+        """The outline the passes were laid in (a boat's working water)."""
+        if self.planned_in is not None:
+            return self.planned_in
+        assert self.boat is not None
+        return self.boat.water.working
 
 
 def sweep_angle(area: Area, request: PlanRequest) -> float:
@@ -103,7 +113,7 @@ def layout_boat(area: Area, request: PlanRequest, sweep: float) -> Layout:
         cells_as_polygons(layout.cells),
         layout.passes,
         start,
-        water.working,
+        None,
         layout.transits,
         boat=layout,
         launch_xy=launch_xy,
@@ -122,7 +132,7 @@ def fence_layout(area: Area, request: PlanRequest, layout: Layout, passes: list[
         layout.cells,
         passes,
         start,
-        layout.outline,
+        layout.planned_in,
         WaterTransits(water, request.turn_radius),
         fence_water=water,
     )

@@ -27,7 +27,7 @@ import numpy as np
 import shapely
 from shapely.geometry.base import BaseGeometry
 
-from mission_planner.boat import BoatLayout, Water, WaterTransits, boat_checks
+from mission_planner.boat import BoatLayout, UnreachableWater, Water, WaterTransits, boat_checks
 from mission_planner.boat.checks import inside_share
 from mission_planner.coverage.multi import MultiPlan, min_separation, plan_vehicles, stagger_delays
 from mission_planner.coverage.solve_tour import solve_tour
@@ -175,12 +175,18 @@ def plan_request(
     if request.fence is not None:
         layout = fence_layout(area, request, layout, passes)
         laps("fence")
-    if request.vehicles == 1:
-        solved = _solve_one(request, layout, passes, trimmer, progress)
-    else:
-        solved = _solve_fleet(request, layout, passes, executor)
-    laps("solve")  # the path is built with the tour
-    summary = _checked_summary(area, request, layout, trimmer, solved, sweep)
+    with ThreadPoolExecutor(1) as background:
+        # a boat's water left out is only reported: built while the tour is solved, in the
+        # cores the pricing leaves idle (GEOS releases the GIL)
+        reports = None if layout.boat is None else background.submit(_left_out, layout.boat)
+        if request.vehicles == 1:
+            solved = _solve_one(request, layout, passes, trimmer, progress)
+        else:
+            solved = _solve_fleet(request, layout, passes, executor)
+        laps("solve")  # the path is built with the tour
+        if reports is not None:
+            reports.result()
+        summary = _checked_summary(area, request, layout, trimmer, solved, sweep)
     laps("verify")  # coverage, and a boat's safe water with it
     return Plan(
         area=area,
@@ -482,6 +488,11 @@ def _fence_figures(water: Water, paths: tuple[Path, ...]) -> FenceFigures:
     """Share of the path's 1 m samples inside the fence, and where it first leaves."""
     inside, first = inside_share(water, paths)
     return FenceFigures(inside_fence_fraction=inside, first_outside_fence_xy=first)
+
+
+def _left_out(layout: BoatLayout) -> tuple[UnreachableWater, ...]:
+    """The boat's water left out (cached on its water, for the figures)."""
+    return layout.water.unreachable
 
 
 def _boat_figures(

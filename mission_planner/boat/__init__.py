@@ -74,10 +74,11 @@ def layout_boat(
     """Water, straight passes, shoreline passes and transits of a boat plan (all in metres).
 
     Every step after the water needs only the water, and GEOS (like the numba kernels)
-    releases the GIL, so the steps run on threads, the longest chain first: the working
-    water then the reachable lake (which the pocket passes wait for); the shoreline rings
-    and the pockets' rings; the transits' navigation mesh; the water left out (reports
-    only). The straight passes, then the strips everything covers, are the main thread's.
+    releases the GIL, so the steps run on threads, the longest chain first: the reachable
+    lake (which the pocket passes wait for); the shoreline rings and the pockets' rings; the
+    transits' navigation mesh. The straight passes, then the strips everything covers, are
+    the main thread's. The water left out is only reported: the planner has it built while
+    the tour is solved (``Water.unreachable``).
     The curved passes are numbered from 0 here and renumbered once checked
     (``_inside_safe_water``).
     """
@@ -93,8 +94,6 @@ def layout_boat(
             for offset in pocket_offsets(swath_width_m, turn_radius_m, shore_margin_m)
         ]
         transits_job = pool.submit(WaterTransits, water, turn_radius_m)
-        # last: by then the working water is built (a second thread would build it again)
-        unreachable_job = pool.submit(lambda: water.unreachable)
         inner = inner_region(water, swath_width_m, turn_radius_m, shore_margin_m)
         inner = shapely.simplify(inner, _SIMPLIFY_SWATHS * swath_width_m)
         parts = [g for g in shapely.get_parts(inner) if isinstance(g, Polygon) and g.area > 0]
@@ -112,7 +111,6 @@ def layout_boat(
         )
         curved = _inside_safe_water(shore + pockets, water, len(straight))
         transits = transits_job.result()
-        unreachable_job.result()
     return BoatLayout(water, cells, straight + curved, len(straight), rings, transits)
 
 

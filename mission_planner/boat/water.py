@@ -30,9 +30,6 @@ CLEARANCE_FACTOR = 1.1
 #: Pieces of left-out water smaller than this many square swaths are slivers, not worth a line.
 _REPORT_MIN_SWATHS2 = 0.25
 _QUAD_SEGS = 8
-#: Tolerance of the working water's outline in the reachable region (metres): far below
-#: any figure it feeds (see ``Water.reachable_lake``).
-REACHABLE_SIMPLIFY_M = 0.001
 
 
 def clearance_radius(turn_radius_m: float) -> float:
@@ -71,9 +68,8 @@ class Water:
     @cached_property
     def working(self) -> Polygon | MultiPolygon:
         """The safe water where a turning circle fits: the routing water dilated by the
-        clearance (kept inside the safe water). Only figures need it (the reachable lake, what
-        is too narrow, the planning outline), so it is built on demand, on the layout's
-        threads: Hartwell's 318,790 vertices take 2.3 s."""
+        clearance (kept inside the safe water). Only figures need it (what is too narrow, the
+        planning outline), so it is built on demand: Hartwell's 318,790 vertices take 2.3 s."""
         if self.clearance_m <= 0:
             return self.safe
         return shapely.intersection(self.routing.buffer(self.clearance_m, _QUAD_SEGS), self.safe)
@@ -114,12 +110,14 @@ class Water:
     def reachable_lake(self) -> Polygon | MultiPolygon:
         """The part of the lake a boat working this water covers: working water plus margin.
 
-        Computed once (the layout and the checks both need it), from the working water
-        simplified by ``REACHABLE_SIMPLIFY_M``: the turning-clearance buffer that made it
-        leaves ~140,000 nearly collinear vertices on Lake Murray's outline, and GEOS buffers
-        them in 7.3 s; simplified, in 0.6 s, and the region moves by 1 m² in 198 km²."""
-        working = shapely.simplify(self.working, REACHABLE_SIMPLIFY_M)
-        return shapely.intersection(self.lake, working.buffer(self.shore_margin_m, _QUAD_SEGS))
+        The working water is the routing water dilated by the clearance (clipped to the safe
+        water, which an opening lies in: the clip only trims the buffer's chords), so this is
+        the routing water dilated by clearance plus margin, in the lake: one buffer, and the
+        layout need not wait for the working water (Hartwell 5.5 -> 3.2 s, Murray 2.4 ->
+        1.6 s; the region moves by 2,400 m² of 220 km² and 1,300 of 198, the chords of one
+        buffer against two)."""
+        grown = self.routing.buffer(self.clearance_m + self.shore_margin_m, _QUAD_SEGS)
+        return shapely.intersection(self.lake, grown)
 
 
 def make_water(
