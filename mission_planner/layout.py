@@ -12,6 +12,7 @@ The sweep direction and the plan's start point are chosen here too.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 
@@ -98,11 +99,13 @@ def layout_plane(area: Area, request: PlanRequest, sweep: float) -> Layout:
     return Layout(cells_as_polygons(mono), passes, start, outline)
 
 
-def layout_boat(area: Area, request: PlanRequest, sweep: float) -> Layout:
+def layout_boat(area: Area, request: PlanRequest) -> Layout:
     """Passes that keep the boat in safe water, launched at the request's start (or the
-    shore nearest the first pass), and transits priced by water."""
+    shore nearest the first pass), and transits priced by water. The sweep angle (the
+    layout's ``boat.sweep_angle_rad``) is chosen beside the water, on a thread."""
     w, r = request.swath_width, request.turn_radius
     launch = None if request.start_lonlat is None else start_point(area, [], request.start_lonlat)
+    sweep = functools.partial(sweep_angle, area, request)
     layout = boat_layout(area.polygon, w, r, sweep, request.shore_margin_m, launch)
     if not layout.passes:
         raise InfeasiblePlan("no pass fits in the water left inside the shore margin")

@@ -161,12 +161,14 @@ def plan_request(
     area = area_geojson if isinstance(area_geojson, Area) else load_area(area_geojson)
     _check_fits(area, request.swath_width)
     laps("geo")
-    sweep = sweep_angle(area, request)
-    laps("angle")
     if request.vehicle == "boat":
-        layout = layout_boat(area, request, sweep)
+        layout = layout_boat(area, request)  # the sweep angle is chosen beside the water
+        assert layout.boat is not None
+        sweep = layout.boat.sweep_angle_rad
         laps("water")
     else:
+        sweep = sweep_angle(area, request)
+        laps("angle")
         layout = layout_plane(area, request, sweep)
         laps("passes")
     trimmer, passes = _trim(area, request, layout.passes)

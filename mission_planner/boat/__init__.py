@@ -10,6 +10,7 @@ transit the tour uses as a path that stays in the water. :mod:`.checks` measures
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
@@ -61,13 +62,15 @@ class BoatLayout:
     straight_passes: int
     rings: int
     transits: WaterTransits = field(repr=False)
+    #: the straight passes' direction (radians CCW from east)
+    sweep_angle_rad: float = 0.0
 
 
 def layout_boat(
     lake: Polygon | MultiPolygon,
     swath_width_m: float,
     turn_radius_m: float,
-    sweep_angle_rad: float,
+    sweep_angle_rad: float | Callable[[], float],
     shore_margin_m: float,
     launch_xy: tuple[float, float] | None,
 ) -> BoatLayout:
@@ -77,14 +80,17 @@ def layout_boat(
     releases the GIL, so the steps run on threads, the longest chain first: the reachable
     lake (which the pocket passes wait for); the shoreline rings and the pockets' rings; the
     transits' navigation mesh. The straight passes, then the strips everything covers, are
-    the main thread's. The water left out is only reported: the planner has it built while
-    the tour is solved (``Water.unreachable``).
+    the main thread's. Only the straight passes need the sweep angle: given as a function
+    (the planner's estimate from the lake), it is chosen on a thread of its own beside the
+    water. The water left out is only reported: the planner has it built while the tour is
+    solved (``Water.unreachable``).
     The curved passes are numbered from 0 here and renumbered once checked
     (``_inside_safe_water``).
     """
-    water = make_water(lake, shore_margin_m, turn_radius_m, swath_width_m, launch_xy)
     rings = ring_count(swath_width_m, turn_radius_m, shore_margin_m)
-    with ThreadPoolExecutor(2) as pool:
+    with ThreadPoolExecutor(3) as pool:
+        angle_job = pool.submit(sweep_angle_rad) if callable(sweep_angle_rad) else None
+        water = make_water(lake, shore_margin_m, turn_radius_m, swath_width_m, launch_xy)
         reachable_job = pool.submit(lambda: water.reachable_lake)
         shore_job = pool.submit(
             shoreline_passes, water, swath_width_m, turn_radius_m, rings, shore_margin_m, 0
@@ -97,7 +103,8 @@ def layout_boat(
         inner = inner_region(water, swath_width_m, turn_radius_m, shore_margin_m)
         inner = shapely.simplify(inner, _SIMPLIFY_SWATHS * swath_width_m)
         parts = [g for g in shapely.get_parts(inner) if isinstance(g, Polygon) and g.area > 0]
-        cells = decompose(MultiPolygon(parts), sweep_angle_rad) if parts else []
+        sweep = float(sweep_angle_rad) if angle_job is None else angle_job.result()
+        cells = decompose(MultiPolygon(parts), sweep) if parts else []
         straight = make_passes(cells, swath_width_m) if cells else []
         shore = shore_job.result()
         covered = _strips(straight + shore, swath_width_m)
@@ -111,7 +118,7 @@ def layout_boat(
         )
         curved = _inside_safe_water(shore + pockets, water, len(straight))
         transits = transits_job.result()
-    return BoatLayout(water, cells, straight + curved, len(straight), rings, transits)
+    return BoatLayout(water, cells, straight + curved, len(straight), rings, transits, sweep)
 
 
 def _inside_safe_water(passes: list[Pass], water: Water, first_index: int) -> list[Pass]:
