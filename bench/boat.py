@@ -7,8 +7,9 @@ Per lake and vehicle, in a fresh process: plan length, transit share, verified c
 the whole lake, and for boats of the water a boat can reach), the boat's independent checks
 (share of the path inside safe water, closest approach to shore), transits routed around
 land, solve rounds (converged, by a closing solve or not), pass counts (straight /
-shoreline), unreachable water, wall time per stage and peak memory. The boat's pricing is
-split by kind: safe Dubins words (in bulk ahead of the solve, or one by one), routing round
+shoreline), unreachable water, wall time per stage and peak memory (a boat's sweep angle
+is chosen inside its layout stage, beside the water: no angle figure of its own). The boat's
+pricing is split by kind: safe Dubins words (in bulk ahead of the solve, or one by one), routing round
 land, and the rest (the neighbours' bounds, bookkeeping). Writes bench/results/boat.json/.md
 (``--name`` another file, e.g. for every shared lake).
 """
@@ -43,7 +44,8 @@ def case(lake: str, vehicle: str, swath: float, radius: float, margin: float, li
         "transit_share": s["transit_length_m"] / s["total_length_m"],
         "coverage": s["coverage_fraction"],
         "solve_s": s["solve_time_s"],
-        "angle_s": stages.get("angle", 0.0),
+        # a boat's angle is chosen inside its layout, on a thread beside the water
+        "angle_s": stages.get("angle"),
         "layout_s": stages.get("water", stages.get("passes", 0.0)),
         "solve_stage_s": stages.get("solve", 0.0),
         "verify_s": stages.get("verify", 0.0),
