@@ -139,8 +139,11 @@ def solve_lazily(
     there, so a later solve gets the shorter ``WARM_ROUND_SHARE`` of the time limit.
 
     ``time_limit_s`` bounds the solver's time over all rounds: the first gets
-    ``FIRST_ROUND_SHARE`` of it, the later ones a share each of what is left (past it, a warm
-    start only descends from the last tour; a cold one still gets ``COLD_ROUND_MIN_S``).
+    ``FIRST_ROUND_SHARE`` of it, the later ones a share each of what is left. Once it is
+    spent the rounds end (by the closing solve), unless the tour uses a transit with no way
+    through: past it, a warm start only descends from the last tour, a cold one still gets
+    ``COLD_ROUND_MIN_S``. (Rounds of descent only, past the limit, were 72 -> 43-48 solves
+    and their pricing on Hartwell's boat in parts, for tours 0.3-1 % shorter.)
     Pricing is the transit model's work, not the search's: it is timed apart
     (``LazyRounds.pricing_time_s``). The first solve's lower bound holds for every later one
     (weights only rise), so they take it as known instead of each proving a new one (on Lake
@@ -174,8 +177,10 @@ def solve_lazily(
         failed = bool((problem.weights[tour, np.roll(tour, -1)] >= FAILED_TRANSIT_M).any())
         share = WARM_ROUND_SHARE if warm else LATER_ROUND_SHARE
         later = max(min(time_limit_s * share, time_limit_s - solver_s), min_round_s(warm))
-        # past MAX_ROUNDS, solve again only to get rid of a transit with no way through
-        if changed and rounds < MAX_ROUNDS + EXTRA_ROUNDS and (rounds < MAX_ROUNDS or failed):
+        # past MAX_ROUNDS or the time limit, solve again only to get rid of a transit with no
+        # way through: else the closing solve ends the rounds
+        more = rounds < MAX_ROUNDS and solver_s < time_limit_s
+        if changed and rounds < MAX_ROUNDS + EXTRA_ROUNDS and (more or failed):
             solution = solve_once(problem, later, np.asarray(solution.tour))
             solver_s += solution.solve_time_s
             continue
