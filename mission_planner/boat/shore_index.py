@@ -70,12 +70,19 @@ class ShoreIndex:
         ``dubins_words``, from poses ``starts`` (n, 3)) that meets no edge, and its length
         (metres): word -1 and length inf where every word does. The words are tried shortest
         first, ties in ``WORDS`` order, as ``dubins_paths`` lists them. Whether the start
-        itself is in the water is the caller's test (one per pair, not per word)."""
+        itself is in the water is the caller's test (one per pair, not per word).
+
+        Thread-safe, and without the GIL: the kernel gets scratch of its own (the other
+        kernels share the index's and hold the GIL), so a part's transits are priced ahead
+        on one thread while the tour of the part before is priced on another."""
+        stamp, queries = np.zeros_like(self._stamp), np.zeros_like(self._queries)
         return _first_safe_words(
             np.ascontiguousarray(words, dtype=np.float64),
             np.ascontiguousarray(starts, dtype=np.float64),
             float(radius_m),
-            *self._index,
+            *self._index[:-2],
+            stamp,
+            queries,
         )
 
     def lines_cross(self, p: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -260,7 +267,7 @@ def _paths_cross(paths, edges, grid, nx, ny, ptr, ids, stamp, queries):  # pragm
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _first_safe_words(  # pragma: no cover - compiled
     words, starts, r, edges, grid, nx, ny, ptr, ids, stamp, queries
 ):

@@ -17,6 +17,7 @@ the tour solver asks again.
 from __future__ import annotations
 
 import math
+import threading
 import time
 
 import numpy as np
@@ -49,6 +50,9 @@ _LANDINGS = ((2, 2), (1, 1), (4, 4), (2, 1), (1, 2), (0.5, 0.5), (4, 2), (2, 4),
 class WaterTransits:
     """Safe transits between poses in one boat's water, cached, with counts of what was done."""
 
+    #: methods two threads may call at once (the others share the mesh's scratch)
+    THREAD_SAFE = frozenset({"clear_lines", "word_lengths"})
+
     def __init__(self, water: Water, turn_radius_m: float) -> None:
         self.water = water
         self.turn_radius_m = turn_radius_m
@@ -64,6 +68,7 @@ class WaterTransits:
         self.routed = 0  # transits that had to go around land
         self.failed = 0  # transits with no safe path found
         self.word_time_s = 0.0  # finding the safe Dubins words (in bulk or one by one)
+        self._timing = threading.Lock()  # word_lengths may run on two threads at once
         self.routing_time_s = 0.0  # routing the rest round land
 
     @property
@@ -91,7 +96,7 @@ class WaterTransits:
         way before it starts. The words found are remembered; routing waits until a tour
         asks for the transit.
         """
-        t0 = time.perf_counter()
+        t0 = time.perf_counter()  # thread-safe: a kernel with scratch of its own, dict stores
         starts = np.asarray(starts, dtype=float).reshape(-1, 3)
         ends = np.asarray(ends, dtype=float).reshape(-1, 3)
         words = dubins_words(starts, ends, self.turn_radius_m)
@@ -103,7 +108,8 @@ class WaterTransits:
             np.hstack([starts, ends]).tolist(), best.tolist(), rows, lengths.tolist(), strict=True
         ):
             self._words[tuple(key)] = (word, tuple(tpq), length)
-        self.word_time_s += time.perf_counter() - t0
+        with self._timing:
+            self.word_time_s += time.perf_counter() - t0
         return lengths
 
     @property

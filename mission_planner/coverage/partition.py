@@ -232,15 +232,17 @@ class _Prepared(NamedTuple):
 
 class _OneAtATime:
     """A transit model shared by the thread solving a part and the one pricing the next part
-    ahead: one call at a time (a model keeps caches and its searches' scratch arrays)."""
+    ahead: one call at a time (a model keeps caches and its searches' scratch arrays), but
+    for the methods the model lists as safe to call at once (its ``THREAD_SAFE``)."""
 
     def __init__(self, model: TransitModel) -> None:
         self._model = model
         self._lock = threading.Lock()
+        self._free = getattr(model, "THREAD_SAFE", frozenset())
 
     def __getattr__(self, name: str) -> Any:
         found = getattr(self._model, name)
-        if not callable(found):
+        if not callable(found) or name in self._free:
             return found
 
         def one_at_a_time(*args: Any, **kwargs: Any) -> Any:
