@@ -15,7 +15,10 @@ callback. The missions and their checks are the next stage (``missions.plan_miss
 
 from __future__ import annotations
 
+import contextlib
 import math
+import os
+import threading
 import time
 from collections.abc import Callable
 from concurrent.futures import Executor, ThreadPoolExecutor
@@ -178,8 +181,8 @@ def plan_request(
         layout = fence_layout(area, request, layout, passes)
         laps("fence")
     with ThreadPoolExecutor(1) as background:
-        # a boat's water left out is only reported: built while the tour is solved, in the
-        # cores the pricing leaves idle (GEOS releases the GIL)
+        # a boat's water left out is only reported: built while the tour is solved, at the
+        # lowest priority, in the cores the solve leaves idle (GEOS releases the GIL)
         reports = None if layout.boat is None else background.submit(_left_out, layout.boat)
         if request.vehicles == 1:
             solved = _solve_one(request, layout, passes, trimmer, progress)
@@ -493,7 +496,11 @@ def _fence_figures(water: Water, paths: tuple[Path, ...]) -> FenceFigures:
 
 
 def _left_out(layout: BoatLayout) -> tuple[UnreachableWater, ...]:
-    """The boat's water left out (cached on its water, for the figures)."""
+    """The boat's water left out (cached on its water, for the figures), built by a thread
+    at the lowest priority: Linux's nice is per thread, so it takes only the cores the solve
+    leaves idle (elsewhere the call fails and the thread keeps its priority)."""
+    with contextlib.suppress(AttributeError, OSError):
+        os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), 19)
     return layout.water.unreachable
 
 
