@@ -18,6 +18,7 @@ from __future__ import annotations
 import contextlib
 import math
 import os
+import sys
 import threading
 import time
 from collections.abc import Callable
@@ -342,7 +343,7 @@ def _checked_summary(
     boat = None
     # the coverage on a thread while a boat's path is checked: each has single-threaded
     # steps (the cascaded union, the deep-water buffer) the other fills (Hartwell's boat:
-    # the checks 7.0 -> 5.2 s on 2 cores)
+    # the checks 7.1 -> 5.7 s on 2 cores)
     with ThreadPoolExecutor(1) as pool:
         coverage = pool.submit(coverage_fraction, area.polygon, union, request.swath_width)
         if layout.boat is not None and layout.transits is not None:
@@ -497,10 +498,11 @@ def _fence_figures(water: Water, paths: tuple[Path, ...]) -> FenceFigures:
 
 def _left_out(layout: BoatLayout) -> tuple[UnreachableWater, ...]:
     """The boat's water left out (cached on its water, for the figures), built by a thread
-    at the lowest priority: Linux's nice is per thread, so it takes only the cores the solve
-    leaves idle (elsewhere the call fails and the thread keeps its priority)."""
-    with contextlib.suppress(AttributeError, OSError):
-        os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), 19)
+    at the lowest priority where Linux lets a thread have its own (nice is per thread
+    there), so that it takes only the cores the solve leaves idle."""
+    if sys.platform == "linux":
+        with contextlib.suppress(OSError):
+            os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), 19)
     return layout.water.unreachable
 
 

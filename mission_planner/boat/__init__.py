@@ -77,7 +77,9 @@ def layout_boat(
     """Water, straight passes, shoreline passes and transits of a boat plan (all in metres).
 
     Every step after the water needs only the water, and GEOS (like the numba kernels)
-    releases the GIL, so the steps run on threads, the longest chain first: the reachable
+    releases the GIL, so the steps run on threads, the longest chain first (GEOS is called
+    through shapely's functions here, ``shapely.intersection(a, b)`` not ``a.intersection(b)``:
+    shapely 2.2 gives a geometry's methods a scalar path that keeps the GIL): the reachable
     lake (which the pocket passes wait for); the shoreline rings and the pockets' rings; the
     transits' navigation mesh. The straight passes, then the strips everything covers, are
     the main thread's. Only the straight passes need the sweep angle: given as a function
