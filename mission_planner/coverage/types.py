@@ -220,13 +220,37 @@ def sample_run_indexed(
 ) -> tuple[np.ndarray, np.ndarray]:
     """:func:`sample_run`, and for each pose the index of the segment it lies on (a shared
     end belongs to the segment it ends)."""
-    rows = np.array([_sample_row(s) for s in segments], dtype=float).reshape(-1, 6)
+    return _sample_rows(
+        [_sample_row(s) for s in segments], np.array([0]), spacing_m, straights_whole
+    )
+
+
+def sample_runs(
+    runs: Sequence[Sequence[Segment]], spacing_m: float, *, straights_whole: bool = False
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`sample_run` of every run at once (each run's points after the run before's),
+    and for each pose the index of its run: one vectorised pass for the thousands of runs
+    of a boat's path or passes (Hartwell's coverage lines 0.9 -> 0.3 s)."""
+    sizes = np.array([len(r) for r in runs], dtype=np.int64)
+    rows = [_sample_row(s) for r in runs for s in r]
+    starts = np.cumsum(sizes) - sizes
+    poses, seg = _sample_rows(rows, starts[sizes > 0], spacing_m, straights_whole)
+    run_of_segment = np.repeat(np.arange(len(runs)), sizes)
+    return poses, run_of_segment[seg]
+
+
+def _sample_rows(
+    rows_list: list[tuple[float, ...]], run_starts: np.ndarray, spacing_m: float, whole: bool
+) -> tuple[np.ndarray, np.ndarray]:
+    """Poses along segment rows (see ``_sample_row``), each run of them from ``run_starts``
+    on continuous, and the row each pose lies on."""
+    rows = np.array(rows_list, dtype=float).reshape(-1, 6)
     x0, y0, h0, length, radius, turn = rows.T
     steps = np.maximum(1, np.ceil(length / spacing_m)).astype(np.int64)
-    if straights_whole:
+    if whole:
         steps = np.where(radius > 0, steps, 1)
-    first = np.zeros(len(rows), dtype=np.int64)
-    first[1:] = 1  # a later segment's start is the earlier one's end
+    first = np.ones(len(rows), dtype=np.int64)  # a later segment's start is the one before's end
+    first[run_starts[run_starts < len(rows)]] = 0
     counts = steps + 1 - first
     seg = np.repeat(np.arange(len(rows)), counts)
     offsets = np.cumsum(counts) - counts

@@ -16,7 +16,8 @@ from mission_planner.coverage.types import (
     Kind,
     Pass,
     Path,
-    sample_run,
+    Segment,
+    sample_runs,
 )
 
 __all__ = [
@@ -33,25 +34,37 @@ __all__ = [
 #: Segments per quarter circle of the half-swath buffer: one polygonal approximation for every
 #: coverage check (plan, trim, missions), so their figures agree.
 COVER_QUAD_SEGS = 16
+#: Arcs are sampled this often for every coverage check (metres): chords within 4 mm of an
+#: 8 m turn.
+ARC_STEP_M = 0.5
 #: Below this many lines per thread, one thread buffers them all.
 _LINES_PER_THREAD = 500
 
 
 def path_lines(
-    path: Path, kind: Kind | None = COVERAGE, arc_step_m: float = 0.5
+    path: Path, kind: Kind | None = COVERAGE, arc_step_m: float = ARC_STEP_M
 ) -> MultiLineString:
     """The path's runs of ``kind`` (all if None) as polylines; arcs sampled every arc_step_m.
 
     One polyline per run of consecutive segments, not per segment: a shoreline pass is
     hundreds of arcs, and buffering (then merging) each one alone costs minutes on a big lake.
     """
-    lines = []
-    for run_kind, segs in path.runs() if kind is not None else [(None, path.segments)]:
-        if kind is not None and run_kind != kind:
-            continue
-        # vectorised over the run (the mission checks read every pass of a campaign this way)
-        lines.append(sample_run(segs, arc_step_m, straights_whole=True)[:, :2])
-    return MultiLineString(lines)
+    runs = [
+        segs
+        for run_kind, segs in (path.runs() if kind is not None else [(None, path.segments)])
+        if segs and (kind is None or run_kind == kind)
+    ]
+    lines = _polylines(runs, arc_step_m)
+    return shapely.multilinestrings(lines) if len(lines) else MultiLineString()
+
+
+def _polylines(runs: Sequence[Sequence[Segment]], arc_step_m: float) -> np.ndarray:
+    """One polyline per run (none empty; arcs sampled every ``arc_step_m``), all sampled in
+    one pass (the mission checks read every pass of a campaign this way)."""
+    if not runs:
+        return np.empty(0, dtype=object)
+    poses, run = sample_runs(runs, arc_step_m, straights_whole=True)
+    return shapely.linestrings(poses[:, :2], indices=run)
 
 
 def pass_lines(passes: Sequence[Pass]) -> list[LineString]:
@@ -60,12 +73,11 @@ def pass_lines(passes: Sequence[Pass]) -> list[LineString]:
     Passes are separate lines until a tour joins them: one path of all of them would be one
     run, drawn through every gap.
     """
-    out = []
-    for p in passes:
-        if p.route is None:
-            out.append(LineString([p.a, p.b]))
-        else:
-            out.append(LineString(path_lines(Path(p.segments(False)), kind=None).geoms[0]))
+    out: list[LineString] = [LineString([p.a, p.b]) for p in passes]
+    curved = [k for k, p in enumerate(passes) if p.route is not None]
+    lines = _polylines([passes[k].segments(False) for k in curved], ARC_STEP_M)
+    for k, line in zip(curved, lines, strict=True):
+        out[k] = line
     return out
 
 
