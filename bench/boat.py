@@ -8,10 +8,10 @@ the whole lake, and for boats of the water a boat can reach), the boat's indepen
 (share of the path inside safe water, closest approach to shore), transits routed around
 land, solve rounds (converged, by a closing solve or not), pass counts (straight /
 shoreline), unreachable water, wall time per stage and peak memory (a boat's sweep angle
-is chosen inside its layout stage, beside the water: no angle figure of its own). The boat's
-pricing is split by kind: safe Dubins words (in bulk ahead of the solve, or one by one), routing round
-land, and the rest (the neighbours' bounds, bookkeeping). Writes bench/results/boat.json/.md
-(``--name`` another file, e.g. for every shared lake).
+is chosen inside its layout stage, beside the water: no angle figure of its own). The
+boat's pricing is split by kind: safe Dubins words (in bulk ahead of the solve, or one by
+one), routing round land, and the rest (the neighbours' bounds, bookkeeping). Writes
+bench/results/boat.json/.md (``--name`` another file, e.g. for every shared lake).
 """
 
 from __future__ import annotations
