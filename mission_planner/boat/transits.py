@@ -50,7 +50,9 @@ _LANDINGS = ((2, 2), (1, 1), (4, 4), (2, 1), (1, 2), (0.5, 0.5), (4, 2), (2, 4),
 class WaterTransits:
     """Safe transits between poses in one boat's water, cached, with counts of what was done."""
 
-    #: methods two threads may call at once (the others share the mesh's scratch)
+    #: methods two threads may call at once: ``word_lengths``' kernel has scratch of its own,
+    #: ``clear_lines``' holds the GIL over the index's (as every other user of it does); the
+    #: routing shares the mesh's scratch, so a shared model locks the rest
     THREAD_SAFE = frozenset({"clear_lines", "word_lengths"})
 
     def __init__(self, water: Water, turn_radius_m: float) -> None:

@@ -155,7 +155,7 @@ def solve_in_parts(
         if graph != "complete":
             problem = reduce(problem, graph)
         ahead = None if shared is None else price_ahead(problem, sub, shared, end)
-        return _Prepared(sub, end, problem, ahead)
+        return _Prepared(sub, end, problem, ahead, entry_exit_arrays(sub)[0])
 
     steps: list[TourStep] = []
     here: tuple[float, float] | Pose = start_xy
@@ -173,7 +173,7 @@ def solve_in_parts(
             if rank + 1 < len(order):
                 upcoming = preparing.submit(prepare, rank + 1)
             sub, end, problem = ready.passes, ready.end, ready.problem
-            problem.weights[0, 1:] = start_weights(here, entry_exit_arrays(sub)[0], turn_radius_m)
+            problem.weights[0, 1:] = start_weights(here, ready.entries, turn_radius_m)
             last = rank + 1 == len(order)
             # what is left of the limit, shared by passes: one slow part does not starve the
             # rest for long, and the parts together stay within it
@@ -228,6 +228,9 @@ class _Prepared(NamedTuple):
     end: tuple[float, float]
     problem: GtspProblem
     ahead: PricedAhead | None
+    #: the passes' entry poses, for the start row: built on the preparing thread (Hartwell's
+    #: boat parts, curved passes among them, took 60 ms each between two parts' solves)
+    entries: np.ndarray
 
 
 class _OneAtATime:
