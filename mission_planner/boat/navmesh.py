@@ -11,6 +11,8 @@ shorelines of real reservoirs, where an all-pairs visibility graph does not.
 
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 import shapely
 from scipy.sparse import coo_matrix
@@ -35,11 +37,10 @@ class NavMesh:
         centroids = self._xy.mean(axis=1)
         self._centroids = np.ascontiguousarray(centroids)
         n = len(triangles)
-        # A*'s scratch: a node is seen in a query only where its stamp is that query's number
-        self._cost = np.zeros(n)
-        self._pred = np.full(n, -1, dtype=np.int64)
-        self._stamp = np.zeros(n, dtype=np.int64)
-        self._queries = 0
+        # A*'s scratch, one set per thread (queries run on two at once: the compiled search
+        # and funnel release the GIL): a node is seen in a query only where its stamp is that
+        # query's number
+        self._scratch = threading.local()
         a = np.repeat(np.arange(len(self._xy)), 3)
         b = self._neighbours.ravel()
         a, b = a[b >= 0], b[b >= 0]
@@ -58,20 +59,25 @@ class NavMesh:
             return None
         if src == dst:
             return np.array([p, q], dtype=float)
-        self._queries += 1
+        mine = self._scratch
+        if not hasattr(mine, "stamp"):
+            n = len(self._xy)
+            mine.cost, mine.pred = np.zeros(n), np.full(n, -1, dtype=np.int64)
+            mine.stamp, mine.queries = np.zeros(n, dtype=np.int64), 0
+        mine.queries += 1
         found = triangle_route(
             src,
             dst,
             self._centroids,
             self._neighbours,
-            self._cost,
-            self._pred,
-            self._stamp,
-            self._queries,
+            mine.cost,
+            mine.pred,
+            mine.stamp,
+            mine.queries,
         )
         if not found:
             return None
-        return taut_route(self._pred, src, dst, p, q, self._xy, self._neighbours)
+        return taut_route(mine.pred, src, dst, p, q, self._xy, self._neighbours)
 
     def routes_from(self, p: tuple[float, float], targets: np.ndarray) -> list[np.ndarray | None]:
         """Shortest water polylines from ``p`` to every target (n, 2), one Dijkstra for all:

@@ -50,10 +50,12 @@ _LANDINGS = ((2, 2), (1, 1), (4, 4), (2, 1), (1, 2), (0.5, 0.5), (4, 2), (2, 4),
 class WaterTransits:
     """Safe transits between poses in one boat's water, cached, with counts of what was done."""
 
-    #: methods two threads may call at once: ``word_lengths``' kernel has scratch of its own,
-    #: ``clear_lines``' holds the GIL over the index's (as every other user of it does); the
-    #: routing shares the mesh's scratch, so a shared model locks the rest
-    THREAD_SAFE = frozenset({"clear_lines", "word_lengths"})
+    #: methods two threads may call at once (a part's transits priced ahead on one while the
+    #: tour of the part before is priced on the other): the safe-words kernel has scratch of
+    #: its own, the other shore kernels hold the GIL over the index's, the mesh keeps a
+    #: scratch per thread, and the caches are dicts (a transit two threads price at once is
+    #: priced twice, the same answer)
+    THREAD_SAFE = frozenset({"clear_lines", "word_lengths", "length", "path"})
 
     def __init__(self, water: Water, turn_radius_m: float) -> None:
         self.water = water
@@ -70,7 +72,7 @@ class WaterTransits:
         self.routed = 0  # transits that had to go around land
         self.failed = 0  # transits with no safe path found
         self.word_time_s = 0.0  # finding the safe Dubins words (in bulk or one by one)
-        self._timing = threading.Lock()  # word_lengths may run on two threads at once
+        self._stats = threading.Lock()  # the counts, kept by two threads at once
         self.routing_time_s = 0.0  # routing the rest round land
 
     @property
@@ -98,7 +100,7 @@ class WaterTransits:
         way before it starts. The words found are remembered; routing waits until a tour
         asks for the transit.
         """
-        t0 = time.perf_counter()  # thread-safe: a kernel with scratch of its own, dict stores
+        t0 = time.perf_counter()
         starts = np.asarray(starts, dtype=float).reshape(-1, 3)
         ends = np.asarray(ends, dtype=float).reshape(-1, 3)
         words = dubins_words(starts, ends, self.turn_radius_m)
@@ -110,7 +112,7 @@ class WaterTransits:
             np.hstack([starts, ends]).tolist(), best.tolist(), rows, lengths.tolist(), strict=True
         ):
             self._words[tuple(key)] = (word, tuple(tpq), length)
-        with self._timing:
+        with self._stats:
             self.word_time_s += time.perf_counter() - t0
         return lengths
 
@@ -188,11 +190,14 @@ class WaterTransits:
             return length, None
         t0 = time.perf_counter()
         routed = self._routed(a, b)
-        self.routing_time_s += time.perf_counter() - t0
+        with self._stats:
+            self.routing_time_s += time.perf_counter() - t0
+            if routed is None:
+                self.failed += 1
+            else:
+                self.routed += 1
         if routed is None:
-            self.failed += 1
             return math.inf, None
-        self.routed += 1
         return rows_length(routed), routed
 
     def _routed(self, a: Pose, b: Pose) -> np.ndarray | None:

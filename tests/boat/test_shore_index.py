@@ -113,7 +113,7 @@ def test_a_star_route_costs_what_dijkstra_finds_on_a_real_reservoir():
         if route is not None and src != dst:
             chain, t = 0.0, dst  # the A* chain's cost, walked back through its predecessors
             while t != src:
-                prev = mesh._pred[t]
+                prev = mesh._scratch.pred[t]  # this thread's A* scratch
                 chain += float(graph[prev, t])
                 t = prev
             assert chain == pytest.approx(cost, rel=1e-9, abs=1e-6)
