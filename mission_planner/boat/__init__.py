@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import shapely
-from shapely.geometry import LineString, MultiPolygon, Polygon
+from shapely.geometry import MultiPolygon, Polygon
 
 from mission_planner.boat.checks import BoatChecks, boat_checks
 from mission_planner.boat.shoreline import (
@@ -31,7 +31,7 @@ from mission_planner.boat.transits import CHECK_SPACING_M, WaterTransits
 from mission_planner.boat.water import UnreachableWater, Water, make_water
 from mission_planner.coverage.decomposition import MonotoneCell, decompose
 from mission_planner.coverage.passes import make_passes
-from mission_planner.coverage.types import Pass, Path
+from mission_planner.coverage.types import Pass, sample_runs
 from mission_planner.coverage.verify import buffer_lines, pass_lines
 from mission_planner.defaults import DEFAULT_SHORE_MARGIN_M
 
@@ -132,13 +132,19 @@ def _inside_safe_water(passes: list[Pass], water: Water, first_index: int) -> li
     a pass: 1.0-2.0 s -> 0.5-0.7 s for Lake Murray's 1,681); only the others are tested point
     by point.
     """
-    samples = [np.concatenate(Path(p.route).sample(CHECK_SPACING_M))[:, :2] for p in passes]
-    lines = [LineString(xy if len(xy) > 1 else np.vstack([xy, xy])) for xy in samples]
-    whole = shapely.contains_properly(water.safe, np.array(lines, dtype=object))
+    if not passes:
+        return []
+    # every pass sampled in one vectorised pass (Hartwell's 2,676 shoreline passes: 0.5 s
+    # one by one), one polyline each
+    poses, owner = sample_runs([p.route for p in passes], CHECK_SPACING_M)
+    xy = poses[:, :2]
+    lines = shapely.linestrings(xy, indices=owner)
+    whole = shapely.contains_properly(water.safe, lines)
+    starts = np.searchsorted(owner, np.arange(len(passes) + 1))
     kept = [
         p
-        for p, inside, xy in zip(passes, whole, samples, strict=True)
-        if inside or water.inside(xy).all()
+        for k, (p, inside) in enumerate(zip(passes, whole, strict=True))
+        if inside or water.inside(xy[starts[k] : starts[k + 1]]).all()
     ]
     return [dataclasses.replace(p, index=first_index + i) for i, p in enumerate(kept)]
 
