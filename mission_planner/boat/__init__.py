@@ -63,7 +63,7 @@ class BoatLayout:
     rings: int
     transits: WaterTransits = field(repr=False)
     #: the straight passes' direction (radians CCW from east)
-    sweep_angle_rad: float = 0.0
+    sweep_angle_rad: float
 
 
 def layout_boat(

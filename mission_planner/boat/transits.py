@@ -54,7 +54,8 @@ class WaterTransits:
     #: tour of the part before is priced on the other): the safe-words kernel has scratch of
     #: its own, the other shore kernels hold the GIL over the index's, the mesh keeps a
     #: scratch per thread, and the caches are dicts (a transit two threads price at once is
-    #: priced twice, the same answer)
+    #: priced, and counted, twice: the same answer; the solve's two threads price different
+    #: parts)
     THREAD_SAFE = frozenset({"clear_lines", "word_lengths", "length", "path"})
 
     def __init__(self, water: Water, turn_radius_m: float) -> None:
@@ -72,8 +73,8 @@ class WaterTransits:
         self.routed = 0  # transits that had to go around land
         self.failed = 0  # transits with no safe path found
         self.word_time_s = 0.0  # finding the safe Dubins words (in bulk or one by one)
-        self._stats = threading.Lock()  # the counts, kept by two threads at once
         self.routing_time_s = 0.0  # routing the rest round land
+        self._stats = threading.Lock()  # the counts and times, kept by two threads at once
 
     @property
     def priced(self) -> int:
