@@ -1,12 +1,15 @@
-"""The hot kernel of fence simplification: the fewest chords along a ring inside a band.
+"""The hot kernels of fence simplification: the fewest chords of a ring inside a band.
 
 A fence must lie in a band: inside what it may not leave (the water, for an inclusion) and
 clear of what it may not touch (the path plus its clearance; an island plus its margin). The
-greedy walk below keeps, from each kept point of a ``chain`` that runs inside the band, a far
-later point whose chord still lies in the band (the farthest its search finds: see
-``_reach``); a chord is tested as a whole by shapely, so the result keeps the band's
-guarantee however the chain was drawn. The caller checks the finished polygon again; this
-stays a plain function so a faster kernel can replace it.
+greedy walk (:func:`fewest_chords`) keeps, from each kept point of a ``chain`` that runs
+inside the band, a far later point whose chord still lies in the band (the farthest its
+search finds: see ``_reach``). Its vertices are all on the chain, the middle of the band,
+where a bend of a narrow band is turned in two vertices that one at the bend's corner would
+turn: :func:`fewer_vertices` then merges such pairs into one point of the band's own edges.
+Every chord is tested as a whole by shapely, so the result keeps the band's guarantee however
+the points were drawn. The caller checks the finished polygon again; these stay plain
+functions so faster kernels can replace them.
 """
 
 from __future__ import annotations
@@ -15,7 +18,7 @@ import numpy as np
 import shapely
 from shapely.geometry.base import BaseGeometry
 
-__all__ = ["fewest_chords"]
+__all__ = ["fewer_vertices", "fewest_chords"]
 
 #: Chords tested at once (shapely's vectorised predicates). Most reaches are short (about 20
 #: points on Monticello's fences), so the first batch is small: on the 60 chains Monticello's
@@ -42,6 +45,87 @@ def fewest_chords(
         if i < n:
             kept.append(i)
     return np.asarray(kept)
+
+
+def fewer_vertices(
+    ring: np.ndarray,
+    candidates: np.ndarray,
+    allowed: BaseGeometry | None,
+    forbidden: BaseGeometry | None,
+    inside: tuple[float, float],
+) -> np.ndarray:
+    """``ring`` ((n, 2), not closed, a simple polygon round ``inside`` with its chords in the
+    band) with fewer vertices: while some two consecutive vertices can be replaced by one of
+    ``candidates`` ((m, 2), points of the band) whose chords to their neighbours lie in the
+    band (inside ``allowed`` if given, off ``forbidden`` if given), and the ring stays a
+    simple polygon round ``inside``, they are. A candidate is tried only between those
+    neighbours along the ring (its nearest point's share of the way round), the nearest to
+    the pair first.
+
+    On Lake Jocassee's 49 sortie fences (boat 60/8, 2.5 m fence margin) the greedy walk's
+    3,803 vertices become 2,316, in 0.12 s a fence, with the band's edge vertices as
+    candidates (the middle of the band as well: 2,274, in 1.2x the time)."""
+    if allowed is not None:
+        shapely.prepare(allowed)
+    if forbidden is not None:
+        shapely.prepare(forbidden)
+    outline = shapely.linearrings(ring)
+    length = outline.length
+    where = shapely.line_locate_point(outline, shapely.points(candidates)) / length
+    points = list(ring)
+    at = list(shapely.line_locate_point(outline, shapely.points(ring)) / length)
+    merged = True
+    while merged and len(points) > 3:
+        merged = False
+        i = 0
+        while i < len(points) and len(points) > 3:
+            n = len(points)
+            before, after = (i - 1) % n, (i + 2) % n
+            span = (at[after] - at[before]) % 1.0
+            ahead = (where - at[before]) % 1.0
+            between = np.flatnonzero((ahead > 0) & (ahead < span))
+            pair = (points[i] + points[(i + 1) % n]) / 2
+            turns = between[
+                _ones_that_turn(
+                    points[before], points[after], candidates[between], allowed, forbidden
+                )
+            ]
+            turns = turns[np.argsort(np.hypot(*(candidates[turns] - pair).T))]
+            for w in turns:
+                if i + 1 < n:  # points i, i + 1 become w
+                    ring_points = [*points[:i], candidates[w], *points[i + 2 :]]
+                    ring_at = [*at[:i], where[w], *at[i + 2 :]]
+                else:  # the last point and the first
+                    ring_points = [*points[1:-1], candidates[w]]
+                    ring_at = [*at[1:-1], where[w]]
+                polygon = shapely.polygons(np.asarray(ring_points))
+                if shapely.is_valid(polygon) and shapely.contains_xy(polygon, *inside):
+                    points, at, merged = ring_points, ring_at, True
+                    break
+            else:
+                i += 1
+    return np.asarray(points)
+
+
+def _ones_that_turn(
+    a: np.ndarray,
+    d: np.ndarray,
+    points: np.ndarray,
+    allowed: BaseGeometry | None,
+    forbidden: BaseGeometry | None,
+) -> np.ndarray:
+    """The indices of the points of ``points`` whose chords from ``a`` and to ``d`` both lie
+    in the band."""
+    if not len(points):
+        return np.empty(0, dtype=np.int64)
+    first = np.flatnonzero(
+        _chords_ok(np.stack([np.broadcast_to(a, points.shape), points], axis=1), allowed, forbidden)
+    )
+    seen = points[first]
+    second = _chords_ok(
+        np.stack([seen, np.broadcast_to(d, seen.shape)], axis=1), allowed, forbidden
+    )
+    return first[second]
 
 
 def _reach(

@@ -18,7 +18,7 @@ import shapely
 from shapely.geometry import Point, Polygon
 from shapely.geometry.base import BaseGeometry
 
-from mission_planner.geofence.band import fewest_chords
+from mission_planner.geofence.band import fewer_vertices, fewest_chords
 
 __all__ = ["INCLUSION_REACHES_M", "MetreZone", "exclusion_zone", "inclusion_zone"]
 
@@ -30,6 +30,13 @@ _QUAD_SEGS = 4
 INCLUSION_REACHES_M = (100.0, 20.0)
 #: Where round the chain the greedy walk starts, as shares of its length.
 _STARTS = (0.0, 0.25, 0.5, 0.75)
+#: The merges of :func:`.band.fewer_vertices` are tried on a polygon over its target of at
+#: most this many times the target: they took at most two thirds off the greedy walk's
+#: vertices on Lake Jocassee's sortie fences (29 -> 11), and a whole lake's fence far over
+#: the storage would cost seconds of merges only to be dropped for one fence a sortie.
+_MERGE_WITHIN = 3
+#: How far inside the band's edges its edge vertices are taken as merge candidates (metres).
+_EDGE_INSET_M = 0.02
 
 
 @dataclass(frozen=True)
@@ -60,7 +67,9 @@ def inclusion_zone(
     """The inclusion polygon with the fewest vertices found between ``inner`` and ``outer``
     (``band_m``: the band's nominal width); None when ``inner`` is not inside ``outer``.
     The greedy walk depends on where it starts: while the best has more than ``target``
-    vertices, it starts again a quarter, a half and three quarters round the chain."""
+    vertices, it starts again a quarter, a half and three quarters round the chain. A best
+    still over ``target`` has pairs of its vertices merged into points of the band's edges
+    (:func:`.band.fewer_vertices`)."""
     allowed = outer.buffer(_EPS_M, _QUAD_SEGS)
     if not allowed.contains(inner):
         return None
@@ -84,6 +93,14 @@ def inclusion_zone(
                 best = candidate
     if best is None:
         best = Polygon(outer.exterior)  # the unsimplified band edge always holds
+    elif target < _count(best) <= _MERGE_WITHIN * max(target, 1):
+        edges = [
+            *shapely.get_parts(outer.buffer(-_EDGE_INSET_M, _QUAD_SEGS)),
+            inner.buffer(_EDGE_INSET_M, _QUAD_SEGS),
+        ]
+        merged = _merged(best, _vertices(edges), allowed, inner, inner)
+        if _holds(merged, inner, allowed):
+            best = merged
     return MetreZone(True, shapely.normalize(best))
 
 
@@ -108,13 +125,47 @@ def exclusion_zone(
         return None
     chain = np.asarray(Polygon(region.exterior).exterior.coords)[:-1]
     candidate = Polygon(chain[fewest_chords(chain, None, forbidden)])
-    if not (
+    if not _excludes(candidate, island, keep_clear):
+        candidate = Polygon(island.exterior)
+    elif _count(candidate) > 3:
+        edges = _vertices([island.buffer(_EDGE_INSET_M, _QUAD_SEGS)])
+        merged = _merged(candidate, np.concatenate([chain, edges]), None, forbidden, island)
+        if _excludes(merged, island, keep_clear):
+            candidate = merged
+    return MetreZone(False, shapely.normalize(candidate))
+
+
+def _excludes(candidate: Polygon, island: Polygon, keep_clear: BaseGeometry) -> bool:
+    return (
         candidate.is_valid
+        and len(candidate.exterior.coords) >= 4
         and candidate.buffer(_EPS_M).contains(island)
         and not candidate.intersects(keep_clear)
-    ):
-        candidate = Polygon(island.exterior)
-    return MetreZone(False, shapely.normalize(candidate))
+    )
+
+
+def _merged(
+    polygon: Polygon,
+    candidates: np.ndarray,
+    allowed: BaseGeometry | None,
+    forbidden: BaseGeometry,
+    held: Polygon,
+) -> Polygon:
+    """``polygon`` with pairs of its vertices merged into ``candidates``, still round
+    ``held`` (see :func:`.band.fewer_vertices`)."""
+    ring = np.asarray(polygon.exterior.coords)[:-1]
+    inside = held.representative_point()
+    return Polygon(fewer_vertices(ring, candidates, allowed, forbidden, (inside.x, inside.y)))
+
+
+def _vertices(polygons: list[BaseGeometry]) -> np.ndarray:
+    """The exterior vertices of ``polygons`` (Polygons; anything else is skipped), (n, 2)."""
+    rings = [
+        np.asarray(p.exterior.coords)[:-1]
+        for p in polygons
+        if isinstance(p, Polygon) and not p.is_empty
+    ]
+    return np.concatenate(rings) if rings else np.empty((0, 2))
 
 
 def _holds(candidate: Polygon, inner: Polygon, allowed: BaseGeometry) -> bool:

@@ -13,7 +13,7 @@ from shapely.geometry import LineString, Polygon, box
 
 from mission_planner.errors import InfeasiblePlan, InvalidOption
 from mission_planner.geofence import FenceOptions, plan_safety_net, refuse_unfenced
-from mission_planner.geofence.band import fewest_chords
+from mission_planner.geofence.band import fewer_vertices, fewest_chords
 from mission_planner.geofence.check import check_fence
 from mission_planner.mission import MavCmd
 from mission_planner.mission.check import mission_track_xy
@@ -45,6 +45,18 @@ def test_the_greedy_chords_of_a_square_band_are_its_four_corners():
     kept = ring[fewest_chords(ring, outer, inner)]
     p = Polygon(kept)
     assert len(kept) <= 5 and p.contains(inner) and outer.contains(p)
+
+
+def test_an_octagon_in_a_square_band_merges_into_the_bands_corners():
+    inner = box(2, 2, 8, 8)
+    outer = box(-1, -1, 11, 11)
+    octagon = np.array([(2, 0), (8, 0), (10, 2), (10, 8), (8, 10), (2, 10), (0, 8), (0, 2)], float)
+    corners = np.asarray(outer.buffer(-0.01, join_style="mitre").exterior.coords)[:-1]
+    kept = fewer_vertices(octagon, corners, outer, inner, (5.0, 5.0))
+    p = Polygon(kept)
+    assert len(kept) == 4 and p.is_valid and p.contains(inner) and outer.contains(p)
+    # no candidate turns the band's corners: nothing is merged
+    assert len(fewer_vertices(octagon, np.array([(5.0, 5.0)]), outer, inner, (5.0, 5.0))) == 8
 
 
 def test_storage_is_counted_as_ardupilot_does_and_items_read_back():
