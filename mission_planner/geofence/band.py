@@ -181,8 +181,9 @@ def _chords_ok(
 ) -> np.ndarray:
     lines = shapely.linestrings(segments)
     ok = np.ones(len(lines), dtype=bool)
+    if forbidden is not None:  # the cheaper test first: covers only what passes it
+        ok = ~shapely.intersects(forbidden, lines)
     if allowed is not None:
-        ok &= shapely.covers(allowed, lines)
-    if forbidden is not None:
-        ok &= ~shapely.intersects(forbidden, lines)
+        left = np.flatnonzero(ok)
+        ok[left] = shapely.covers(allowed, lines[left])
     return ok
