@@ -79,3 +79,33 @@ def shore_sites(area: Any, passes: Any, k: int) -> tuple:
     shore = [nearest_points(area.polygon.boundary, Point(c))[0] for c in centres]
     lon, lat = area.to_lonlat(np.array([p.x for p in shore]), np.array([p.y for p in shore]))
     return tuple((float(a), float(b)) for a, b in zip(lon, lat, strict=True))
+
+
+def water_sites(result: Any, k: int) -> tuple[tuple[tuple[float, float], ...], float]:
+    """k launch sites by water distance (a boat plan's), lon/lat, and the farthest pass from
+    its nearest one by water (metres): the shore point by the pass nearest the passes' centre
+    first, then again and again by the pass farthest by water from every site so far
+    (farthest-first, within twice the least such farthest distance k sites can have). On a
+    labyrinth of islands the nearest shore point of a k-means centroid can be a long way round
+    by water from the passes it was to serve."""
+    import numpy as np
+    from shapely.geometry import Point
+    from shapely.ops import nearest_points
+
+    mesh = result.transits.mesh
+    mids = np.array([((p.a[0] + p.b[0]) / 2, (p.a[1] + p.b[1]) / 2) for p in result.passes])
+    ends = np.array([p.a for p in result.passes], dtype=float)
+    chosen = [int(np.argmin(np.hypot(*(mids - mids.mean(axis=0)).T)))]
+    far = mesh.distances_from(tuple(mids[chosen[0]]), mids)
+    while len(chosen) < k:
+        reached = np.isfinite(far)
+        nxt = int(np.argmax(np.where(reached, far, -1.0)))
+        chosen.append(nxt)
+        far = np.minimum(far, mesh.distances_from(tuple(mids[nxt]), mids))
+    shore = result.area.polygon.boundary
+    points = [nearest_points(shore, Point(ends[c]))[0] for c in chosen]
+    lon, lat = result.area.to_lonlat(
+        np.array([p.x for p in points]), np.array([p.y for p in points])
+    )
+    sites = tuple((float(a), float(b)) for a, b in zip(lon, lat, strict=True))
+    return sites, float(np.max(far[np.isfinite(far)]))

@@ -3,7 +3,7 @@ the clearance from every mission's track to its fence (an independent check), wa
 
     python bench/fence.py [--lakes sample_lake,lake_monticello_sc,...] [--time-limit S]
                           [--swath 60] [--endurance 4] [--sites 1] [--timeout 1800]
-                          [--iterations N] [--sd-kb KB]
+                          [--iterations N] [--sd-kb KB] [--sites-by kmeans|water]
                           [--name fence]
 
 Per lake, one boat plan at --swath (60 m), 8 m turn radius, 5 m shore margin (fresh process),
@@ -14,7 +14,10 @@ reads only what goes to the autopilot: the fence zones in degrees and the missio
 (``geofence.check``). "given up" is the share of the lake outside every fence's free water
 (inside the inclusion, outside the exclusions). ``--sd-kb 0,1,...``: a row per fence storage,
 0 the internal 672 bytes, K a microSD file of K KB (BRD_SD_FENCE, ``--fence-sd-kb``), all
-from one plan. Writes bench/results/<--name>.json/.md.
+from one plan. ``--sites N``: launch sites at the shore nearest N k-means centroids of the
+passes, or with ``--sites-by water`` farthest-first by water distance (``water_sites``: on
+Lake Saimaa's labyrinth a centroid's nearest shore can be far round by water). Writes
+bench/results/<--name>.json/.md.
 """
 
 from __future__ import annotations
@@ -22,7 +25,14 @@ from __future__ import annotations
 import argparse
 import time
 
-from _common import SHARED_GEODATA, in_fresh_process, print_table, shore_sites, write_results
+from _common import (
+    SHARED_GEODATA,
+    in_fresh_process,
+    print_table,
+    shore_sites,
+    water_sites,
+    write_results,
+)
 
 LAKES = ("sample_lake", "lake_monticello_sc", "lake_jocassee_sc_nc")
 
@@ -35,6 +45,7 @@ def _one(
     sites: int,
     iterations: int | None = None,
     sd_kbs: tuple[int, ...] = (0,),
+    sites_by: str = "kmeans",
 ) -> dict:
     """One plan of ``lake``, its sorties without a fence, then a row per fence storage
     (``sd_kbs``: 0 the internal 672 bytes, else a microSD file of that many KB)."""
@@ -57,13 +68,19 @@ def _one(
         time_limit_s=time_limit_s,
         iterations=iterations,
     )
-    launches = shore_sites(result.area, result.passes, sites) if sites > 1 else None
+    launches, farthest = None, None
+    if sites > 1 and sites_by == "water":
+        launches, farthest = water_sites(result, sites)
+    elif sites > 1:
+        launches = shore_sites(result.area, result.passes, sites)
     bare = plan_missions(result, MissionOptions(endurance_h=endurance_h, launches=launches))
     plan_s = time.perf_counter() - t0
     head = {
         "lake": lake,
         "swath_m": swath_m,
         "sites": sites,
+        "sites_by": sites_by if sites > 1 else None,
+        "farthest_km": None if farthest is None else farthest / 1000,
         "sorties_bare": len(bare.missions),
         "km_bare": sum(_km(m.mission) for m in bare.missions),
         "plan_s": plan_s,
@@ -154,7 +171,8 @@ def main() -> None:
     ap.add_argument("--swath", type=float, default=60.0)
     ap.add_argument("--endurance", type=float, default=4.0)
     ap.add_argument("--name", default="fence")
-    ap.add_argument("--sites", type=int, default=1, help="k-means launch sites (1: the start)")
+    ap.add_argument("--sites", type=int, default=1, help="launch sites (1: the start)")
+    ap.add_argument("--sites-by", choices=("kmeans", "water"), default="kmeans")
     ap.add_argument("--timeout", type=float, default=1800, help="seconds per lake")
     ap.add_argument(
         "--sd-kb",
@@ -174,6 +192,7 @@ def main() -> None:
             args.sites,
             args.iterations,
             tuple(int(k) for k in args.sd_kb.split(",")),
+            args.sites_by,
             timeout_s=args.timeout,
         )
         for row in found.get("rows", [found]):  # no rows: the error
@@ -190,6 +209,8 @@ def _write(name: str, rows: list[dict]) -> None:
             ("lake", "lake", ""),
             ("swath_m", "swath m", ".0f"),
             ("sites", "sites", ""),
+            ("sites_by", "sites by", ""),
+            ("farthest_km", "farthest pass by water km", ".1f"),
             ("sd_kb", "microSD KB", ""),
             ("budget", "fence points", ""),
             ("sorties_bare", "sorties, no fence", ""),

@@ -52,6 +52,26 @@ class NavMesh:
         hits = self._tree.query(shapely.points(xy), predicate="intersects")
         return int(hits[0]) if len(hits) else None
 
+    def distances_from(self, p: tuple[float, float], targets: np.ndarray) -> np.ndarray:
+        """The length of the shortest water route from ``p`` to each target (n, 2), metres;
+        inf where :meth:`routes_from` finds none. (Distances along the triangles' centroids
+        would be one Dijkstra without the funnels, but on a coarse outline's long thin
+        triangles they zigzag: 3.5-9x the route on Lake Saimaa.)"""
+        return np.array(
+            [
+                np.inf if r is None else float(np.hypot(*np.diff(r, axis=0).T).sum())
+                for r in self.routes_from(p, targets)
+            ]
+        )
+
+    def _triangles_of(self, points: np.ndarray) -> np.ndarray:
+        """A triangle holding each point (n, 2), -1 where none does."""
+        points = np.asarray(points, dtype=float).reshape(-1, 2)
+        hits = self._tree.query(shapely.points(points), predicate="intersects")
+        tri = np.full(len(points), -1, dtype=np.int64)
+        tri[hits[0][::-1]] = hits[1][::-1]  # the first triangle found for each point
+        return tri
+
     def shortest_path(self, p: tuple[float, float], q: tuple[float, float]) -> np.ndarray | None:
         """Polyline (k, 2) from ``p`` to ``q`` inside the water, or None if no route joins them."""
         src, dst = self.locate(p), self.locate(q)
@@ -88,9 +108,7 @@ class NavMesh:
         if src is None:
             return [None] * len(targets)
         _, pred = dijkstra(self._graph, indices=src, return_predecessors=True)
-        hits = self._tree.query(shapely.points(targets), predicate="intersects")
-        tri = np.full(len(targets), -1, dtype=np.int64)
-        tri[hits[0][::-1]] = hits[1][::-1]  # the first triangle found for each point
+        tri = self._triangles_of(targets)
         routes: list[np.ndarray | None] = []
         for q, dst in zip(targets, tri, strict=True):
             if dst < 0 or (dst != src and pred[dst] < 0):

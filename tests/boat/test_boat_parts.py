@@ -61,6 +61,17 @@ def test_navmesh_says_when_no_water_route_exists():
     assert mesh.shortest_path((5, 5), (50, 5)) is None  # outside the water
 
 
+def test_navmesh_water_distances_go_round_the_land_and_say_where_none():
+    water = shapely.union_all(
+        [box(0, 0, 100, 100).difference(box(45, 0, 55, 80)), box(200, 0, 210, 10)]
+    )
+    far = NavMesh(water).distances_from(
+        (20, 10), np.array([(30, 10), (80, 10), (205, 5), (50, 50)])
+    )
+    round_it = math.hypot(25, 70) + 10 + math.hypot(25, 70)
+    np.testing.assert_allclose(far, [10, round_it, np.inf, np.inf])
+
+
 def test_navmesh_straight_line_inside_one_convex_piece():
     mesh = NavMesh(box(0, 0, 1000, 1000))
     route = mesh.shortest_path((10, 10), (990, 900))
