@@ -28,8 +28,6 @@ _QUAD_SEGS = 4
 #: How far past the inner region the chain may run where the band is wide (metres): farther
 #: lets chords cut across open water, nearer follows the path. Both are tried.
 INCLUSION_REACHES_M = (100.0, 20.0)
-#: Where round the chain the greedy walk starts, as shares of its length.
-_STARTS = (0.0, 0.25, 0.5, 0.75)
 #: The merges of :func:`.band.fewer_vertices` are tried on a polygon over its target of at
 #: most this many times the target: they took at most two thirds off the greedy walk's
 #: vertices on Lake Jocassee's sortie fences (29 -> 11), and a whole lake's fence far over
@@ -66,31 +64,29 @@ def inclusion_zone(
 ) -> MetreZone | None:
     """The inclusion polygon with the fewest vertices found between ``inner`` and ``outer``
     (``band_m``: the band's nominal width); None when ``inner`` is not inside ``outer``.
-    The greedy walk depends on where it starts: while the best has more than ``target``
-    vertices, it starts again a quarter, a half and three quarters round the chain. A best
-    still over ``target`` has pairs of its vertices merged into points of the band's edges
-    (:func:`.band.fewer_vertices`)."""
+    The greedy walk runs along a chain out to each of ``INCLUSION_REACHES_M`` past ``inner``
+    while the best has more than ``target`` vertices; a best still over ``target`` has pairs
+    of its vertices merged into points of the band's edges (:func:`.band.fewer_vertices`).
+    (The walk from four places round the chain, as before the merges, found on Lake
+    Jocassee's sortie fences the same six over 84 points in 1.4x the time: the merges undo
+    what a walk's start decides.)"""
     allowed = outer.buffer(_EPS_M, _QUAD_SEGS)
     if not allowed.contains(inner):
         return None
     half = band_m / 2
     best: Polygon | None = None
     for reach in INCLUSION_REACHES_M:
+        if best is not None and _count(best) <= target:
+            break
         mid = shapely.intersection(outer.buffer(-half, _QUAD_SEGS), inner.buffer(reach, _QUAD_SEGS))
         near = shapely.intersection(inner.buffer(min(half, reach) / 2, _QUAD_SEGS), outer)
         chain_region = _largest(shapely.union(mid, near))
         if chain_region is None:
             continue
         chain = np.asarray(chain_region.exterior.coords)[:-1]
-        for start in _STARTS:
-            if best is not None and _count(best) <= target:
-                break
-            turned = np.roll(chain, -int(start * len(chain)), axis=0)
-            candidate = Polygon(turned[fewest_chords(turned, allowed, inner)])
-            if _holds(candidate, inner, allowed) and (
-                best is None or _count(candidate) < _count(best)
-            ):
-                best = candidate
+        candidate = Polygon(chain[fewest_chords(chain, allowed, inner)])
+        if _holds(candidate, inner, allowed) and (best is None or _count(candidate) < _count(best)):
+            best = candidate
     if best is None:
         best = Polygon(outer.exterior)  # the unsimplified band edge always holds
     elif target < _count(best) <= _MERGE_WITHIN * max(target, 1):
