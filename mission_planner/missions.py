@@ -43,6 +43,7 @@ from mission_planner.summary import PlanSummary
 
 if TYPE_CHECKING:  # the campaign stage pulls in the solver and the water model: loaded on use
     from mission_planner.campaign import Campaign, CampaignLimits, SortieBuilder
+    from mission_planner.campaign.pieces import PassPieces
     from mission_planner.geofence import FenceOptions, SafetyNet
 
 __all__ = [
@@ -115,18 +116,25 @@ def plan_missions(result: Any, options: MissionOptions) -> PlannedMissions:
     """The missions of ``result`` (a Plan) as ``options`` ask, checked; raises UnsafePlan."""
     from mission_planner.campaign import plan_campaign
     from mission_planner.campaign.figures import campaign_figures
+    from mission_planner.campaign.pieces import pass_pieces
 
     options = _for_plan(result, options)
     profile = _profile(options)
     limits = _limits(options, profile)
     whole, reason = _whole_missions(result, options, limits)
     campaign = None
-    builders = [_builder(result, options, profile, limits)] * len(result.tours)
+    pieces = pass_pieces(result.passes, result.tours, limits.budget_m)
+    builders = [_builder(result, pieces, options, profile, limits)] * len(result.tours)
     if whole is not None:
         missions = whole
     else:
         campaign = plan_campaign(
-            result, builders, limits, options.launches, optimise=options.optimise
+            result,
+            builders,
+            limits,
+            options.launches,
+            tours=pieces.tours,
+            optimise=options.optimise,
         )
         missions = _sortie_missions(campaign, len(result.tours))
     net = None
@@ -313,12 +321,17 @@ def whole_mission(
 
 
 def _builder(
-    result: Any, options: MissionOptions, profile: VehicleProfile, limits: CampaignLimits
+    result: Any,
+    pieces: PassPieces,
+    options: MissionOptions,
+    profile: VehicleProfile,
+    limits: CampaignLimits,
 ) -> SortieBuilder:
     from mission_planner.campaign import SortieBuilder
 
     return SortieBuilder(
-        passes=result.passes,
+        passes=pieces.passes,
+        plan_passes=pieces.origin,
         turn_radius_m=result.turn_radius_m,
         transits=result.transits,
         to_lonlat=result.area.to_lonlat,
@@ -385,7 +398,7 @@ def _share_coverage(
     else:  # a fleet's sorties were shared out again, on their lengths as written
         shares = [
             [
-                result.passes[step.pass_index]
+                campaign.passes[step.pass_index]
                 for s in campaign.sorties
                 if s.vehicle == v
                 for step in s.tour.steps

@@ -69,6 +69,12 @@ class SortieBuilder:
     land_heading_deg: float | None
     budget_m: float
     max_items: int
+    #: the plan's pass each of ``passes`` is (a piece of: ``campaign.pieces``); empty: itself
+    plan_passes: tuple[int, ...] = ()
+
+    def plan_pass(self, k: int) -> int:
+        """The plan's number of pass ``k`` of ``passes``, as errors name it."""
+        return self.plan_passes[k] if self.plan_passes else k
 
     @property
     def items_per_pass(self) -> int:

@@ -31,7 +31,7 @@ def campaign_figures(
     sorties = []
     for sortie, planned in zip(campaign.sorties, missions, strict=True):
         site = campaign.sites[sortie.site]
-        passes = [result.passes[s.pass_index] for s in sortie.tour.steps]
+        passes = [campaign.passes[s.pass_index] for s in sortie.tour.steps]
         share = share_coverage(
             [sortie.mission],
             passes,

@@ -36,7 +36,7 @@ from mission_planner.campaign.sites import (
 from mission_planner.campaign.split import Cut, NoSortieFits, best_rotation, exact_split
 from mission_planner.campaign.types import Campaign, LaunchSite, Sortie
 from mission_planner.campaign.ways import StepFigures
-from mission_planner.coverage.types import TourStep
+from mission_planner.coverage.types import Tour, TourStep
 from mission_planner.errors import InfeasiblePlan
 
 __all__ = ["CampaignLimits", "plan_campaign"]
@@ -68,13 +68,16 @@ def plan_campaign(
     limits: CampaignLimits,
     launches: Sequence[tuple[float, float]] | None = None,
     *,
+    tours: Sequence[Tour] | None = None,
     optimise: bool = True,
     seed: int = 0,
 ) -> Campaign:
-    """The campaign of ``result`` (a Plan): one builder per vehicle (see module docstring)."""
+    """The campaign of ``result`` (a Plan): one builder per vehicle (see module docstring),
+    each vehicle's tour ``tours`` (default the plan's) over the builders' passes."""
     water = None if result.transits is None else result.transits.mesh_water
     depth = result.turn_radius_m
-    figures = [b.figures(tour.steps) for b, tour in zip(builders, result.tours, strict=True)]
+    tours = result.tours if tours is None else tours
+    figures = [b.figures(tour.steps) for b, tour in zip(builders, tours, strict=True)]
     if launches:
         sites = sites_from_lonlat(result.area, launches, water, depth)
     else:
@@ -94,7 +97,8 @@ def plan_campaign(
     method = (
         "campaign optimiser (sorties re-solved from their sites)" if optimise else "exact split"
     )
-    return Campaign(sites, tuple(numbered), limits.budget_m, method, limits.speed_m_s)
+    passes = tuple(builders[0].passes)
+    return Campaign(sites, tuple(numbered), limits.budget_m, method, limits.speed_m_s, passes)
 
 
 def recut_campaign(
@@ -281,7 +285,7 @@ def _no_fit_text(
     builder: SortieBuilder, fig: StepFigures, ways: Any, step: int, limits: CampaignLimits
 ) -> str:
     """Why the pass at ``step`` fits no sortie: its distance and the endurance it needs."""
-    pass_index = fig.steps[step].pass_index
+    pass_index = builder.plan_pass(fig.steps[step].pass_index)
     lon, lat = builder.to_lonlat(fig.entries[step : step + 1, 0], fig.entries[step : step + 1, 1])
     where = f"pass {pass_index} (at {float(lon[0]):.5f},{float(lat[0]):.5f})"
     out = ways.out_m[:, step]
@@ -303,7 +307,9 @@ def _too_long_text(builder: SortieBuilder, sortie: Sortie, limits: CampaignLimit
     step = sortie.tour.steps[0]
     entry = builder.passes[step.pass_index].entry(step.reverse)
     lon, lat = builder.to_lonlat(np.array([entry.x_m]), np.array([entry.y_m]))
-    where = f"pass {step.pass_index} (at {float(lon[0]):.5f},{float(lat[0]):.5f})"
+    where = (
+        f"pass {builder.plan_pass(step.pass_index)} (at {float(lon[0]):.5f},{float(lat[0]):.5f})"
+    )
     if sortie.items > limits.max_items:
         return (
             f"{where}: a sortie out to it and back alone needs {sortie.items} mission items, "

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from mission_planner.coverage.types import Path, Tour
+from mission_planner.coverage.types import Pass, Path, Tour
 from mission_planner.mission.types import Mission
 
 __all__ = ["Campaign", "LaunchSite", "Sortie"]
@@ -57,6 +57,9 @@ class Campaign:
     budget_m: float
     method: str
     speed_m_s: float
+    #: the passes the sorties' steps index: the plan's, those too long for a sortie cut
+    #: into pieces (``campaign.pieces``)
+    passes: tuple[Pass, ...]
 
     @property
     def length_m(self) -> float:

@@ -190,3 +190,16 @@ def test_a_small_sortie_is_absorbed_by_a_nearby_one_with_room(monkeypatch):
     assert flown == list(range(len(result.passes)))
     for s in absorbed.sorties:
         assert s.items <= 655 and _geodesic_m(s.mission) <= absorbed.budget_m * 1.001
+
+
+def test_a_pass_longer_than_a_sortie_can_drive_is_shared_by_sorties(boat_plan):
+    # 0.5 h: a 2,880 m budget; the longest pass is 2.3 km, some 1 km from the site: whole, it
+    # fits no sortie with its ways out and back, so passes over 720 m are cut into pieces
+    produced = plan_missions(boat_plan, MissionOptions(endurance_h=0.5, optimise=False))
+    c = produced.summary.campaign
+    assert max(p.length_m for p in boat_plan.passes) > c.budget_m / 2
+    assert sum(s.passes for s in c.sorties) > len(boat_plan.passes)  # pieces, not passes
+    for planned in produced.missions:
+        assert _geodesic_m(planned.mission) <= c.budget_m
+    assert min(s.share_coverage for s in c.sorties) >= 0.999
+    assert produced.summary.mission_share_coverage >= 0.999
