@@ -62,9 +62,10 @@ def fewer_vertices(
     neighbours along the ring (its nearest point's share of the way round), the nearest to
     the pair first.
 
-    On Lake Jocassee's 49 sortie fences (boat 60/8, 2.5 m fence margin) the greedy walk's
-    3,803 vertices become 2,316, in 0.12 s a fence, with the band's edge vertices as
-    candidates (the middle of the band as well: 2,274, in 1.2x the time)."""
+    On Lake Jocassee's 49 sortie fences (boat 60/8, 2.5 m fence margin, the chain 100 m out)
+    the greedy walk's 3,508 vertices become 2,321, in 0.12 s a fence (loaded machine), with
+    the band's edge vertices as candidates; with the middle of the band as candidates too,
+    2 % fewer in 1.2x the time."""
     if allowed is not None:
         shapely.prepare(allowed)
     if forbidden is not None:
