@@ -82,26 +82,25 @@ def shore_sites(area: Any, passes: Any, k: int) -> tuple:
 
 
 def water_sites(result: Any, k: int) -> tuple[tuple[tuple[float, float], ...], float]:
-    """k launch sites by water distance (a boat plan's), lon/lat, and the farthest pass from
-    its nearest one by water (metres): the shore point by the pass nearest the passes' centre
-    first, then again and again by the pass farthest by water from every site so far
-    (farthest-first, within twice the least such farthest distance k sites can have). On a
-    labyrinth of islands the nearest shore point of a k-means centroid can be a long way round
-    by water from the passes it was to serve."""
+    """k launch sites by water distance (a boat plan's), lon/lat, and the farthest pass end
+    from its nearest site by water (metres): the shore by the pass end nearest the passes'
+    centre first, then again and again by the pass end farthest by water from every site so
+    far (farthest-first: within twice the least such farthest distance k sites can have). On
+    a labyrinth of islands the nearest shore point of a k-means centroid can be a long way
+    round by water from the passes it was to serve. Pass ends, not midpoints: a sortie drives
+    out to an end, and one of Lake Saimaa's passes is 62.8 km long."""
     import numpy as np
     from shapely.geometry import Point
     from shapely.ops import nearest_points
 
     mesh = result.transits.mesh
-    mids = np.array([((p.a[0] + p.b[0]) / 2, (p.a[1] + p.b[1]) / 2) for p in result.passes])
-    ends = np.array([p.a for p in result.passes], dtype=float)
-    chosen = [int(np.argmin(np.hypot(*(mids - mids.mean(axis=0)).T)))]
-    far = mesh.distances_from(tuple(mids[chosen[0]]), mids)
+    ends = np.array([e for p in result.passes for e in (p.a, p.b)], dtype=float)
+    chosen = [int(np.argmin(np.hypot(*(ends - ends.mean(axis=0)).T)))]
+    far = mesh.distances_from(tuple(ends[chosen[0]]), ends)
     while len(chosen) < k:
-        reached = np.isfinite(far)
-        nxt = int(np.argmax(np.where(reached, far, -1.0)))
+        nxt = int(np.argmax(np.where(np.isfinite(far), far, -1.0)))
         chosen.append(nxt)
-        far = np.minimum(far, mesh.distances_from(tuple(mids[nxt]), mids))
+        far = np.minimum(far, mesh.distances_from(tuple(ends[nxt]), ends))
     shore = result.area.polygon.boundary
     points = [nearest_points(shore, Point(ends[c]))[0] for c in chosen]
     lon, lat = result.area.to_lonlat(
