@@ -35,6 +35,10 @@ INCLUSION_REACHES_M = (100.0, 20.0)
 _MERGE_WITHIN = 3
 #: How far inside the band's edges its edge vertices are taken as merge candidates (metres).
 _EDGE_INSET_M = 0.02
+#: The edges are thinned first (Douglas-Peucker, metres: the vertices kept are the edge's
+#: own): on 40 of Hartwell's 8 h sortie fences, whose shore has a vertex every few metres,
+#: the merges took 24.0 s against 39.8 for 0.4 % more vertices (1 m: 21.5 s, +1.2 %).
+_EDGE_THINNING_M = 0.25
 
 
 @dataclass(frozen=True)
@@ -94,7 +98,8 @@ def inclusion_zone(
             *shapely.get_parts(outer.buffer(-_EDGE_INSET_M, _QUAD_SEGS)),
             inner.buffer(_EDGE_INSET_M, _QUAD_SEGS),
         ]
-        merged = _merged(best, _vertices(edges), allowed, inner, inner)
+        candidates = _vertices(list(shapely.simplify(edges, _EDGE_THINNING_M)))
+        merged = _merged(best, candidates, allowed, inner, inner)
         if _holds(merged, inner, allowed):
             best = merged
     return MetreZone(True, shapely.normalize(best))
