@@ -165,17 +165,18 @@ def _safety_net(
     storage are first cut into the fewest pieces whose fences do (one pass that still does
     not is flown without, and reported)."""
     from mission_planner.campaign import recut_campaign
-    from mission_planner.geofence import fence_fits, plan_safety_net, refuse_unfenced
+    from mission_planner.geofence import FenceShape, fence_fits, plan_safety_net, refuse_unfenced
 
-    net = plan_safety_net(result, missions, options)
+    shape = FenceShape.of(result, options)  # one, so that no fence is drawn twice
+    net = plan_safety_net(result, missions, options, shape)
     if net.unfenced and campaign is not None and options.recut:
         unfit = {k for k, m in enumerate(missions) if m.stem in {u.stem for u in net.unfenced}}
-        fits = fence_fits(result, options)
+        fits = fence_fits(result, options, shape)
         before = len(campaign.sorties)
         campaign = recut_campaign(campaign, builders, lambda s: fits(s.mission), unfit)
         missions = _sortie_missions(campaign, len(result.tours))
         recut = (len(unfit), len(unfit) + len(campaign.sorties) - before)
-        net = replace(plan_safety_net(result, missions, options), recut=recut)
+        net = replace(plan_safety_net(result, missions, options, shape), recut=recut)
     refuse_unfenced(net, options)
     return net, campaign, missions
 

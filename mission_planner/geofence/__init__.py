@@ -3,6 +3,7 @@
 from mission_planner.geofence.net import (
     FenceOptions,
     FenceSet,
+    FenceShape,
     SafetyNet,
     fence_fits,
     plan_safety_net,
@@ -13,6 +14,7 @@ from mission_planner.geofence.params import fence_parameters, parameter_file_tex
 __all__ = [
     "FenceOptions",
     "FenceSet",
+    "FenceShape",
     "SafetyNet",
     "fence_fits",
     "fence_parameters",

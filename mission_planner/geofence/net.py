@@ -62,6 +62,7 @@ from mission_planner.summary import (
 __all__ = [
     "FenceOptions",
     "FenceSet",
+    "FenceShape",
     "SafetyNet",
     "Unfenced",
     "fence_fits",
@@ -216,11 +217,17 @@ class _Needs:
     storage_bytes: int
 
 
-def plan_safety_net(result: object, missions: Sequence[object], options: FenceOptions) -> SafetyNet:
+def plan_safety_net(
+    result: object,
+    missions: Sequence[object],
+    options: FenceOptions,
+    shape: FenceShape | None = None,
+) -> SafetyNet:
     """The fence and rally points of ``missions`` (PlannedMission values of the Plan
-    ``result``)."""
+    ``result``), drawn in ``shape`` (``FenceShape.of(result, options)``: pass one to share
+    its fences with :func:`fence_fits` and later nets)."""
     budget = _budget(options, result.summary.vehicle)  # type: ignore[attr-defined]
-    shape = _Shape.of(result, options)
+    shape = FenceShape.of(result, options) if shape is None else shape
     area = result.area  # type: ignore[attr-defined]
     stems = [m.stem for m in missions]  # type: ignore[attr-defined]
     tracks = {
@@ -268,10 +275,12 @@ def refuse_unfenced(net: SafetyNet, options: FenceOptions) -> None:
     )
 
 
-def fence_fits(result: object, options: FenceOptions) -> Callable[[Mission], bool]:
+def fence_fits(
+    result: object, options: FenceOptions, shape: FenceShape | None = None
+) -> Callable[[Mission], bool]:
     """Whether one mission's own fence fits the vehicle's storage (as :func:`plan_safety_net`
     draws it): the campaign re-cuts sorties whose fence does not."""
-    shape = _Shape.of(result, options)
+    shape = FenceShape.of(result, options) if shape is None else shape
     storage = 8 * _budget(options, result.summary.vehicle)  # type: ignore[attr-defined]
     from_lonlat = result.area.from_lonlat_xy  # type: ignore[attr-defined]
 
@@ -302,7 +311,7 @@ class _Fitted:
 
 
 @dataclass(frozen=True)
-class _Shape:
+class FenceShape:
     """The lake (a boat's) or the sky (a plane's) a fence is drawn in."""
 
     boat: bool
@@ -315,9 +324,13 @@ class _Shape:
     _margins: dict[int, tuple[BaseGeometry, list[Polygon]]] = field(
         default_factory=dict, compare=False, repr=False
     )
+    #: every fence drawn, by storage and tracks: a re-cut's probes draw the fences of the
+    #: pieces it keeps, and the net after the re-cut those of every sortie it left alone
+    #: (on Jocassee the two nets took 27 s of the fence stage's 44, the probes 15)
+    _fences: dict[tuple, _Fitted | _Needs] = field(default_factory=dict, compare=False, repr=False)
 
     @classmethod
-    def of(cls, result: object, options: FenceOptions) -> _Shape:
+    def of(cls, result: object, options: FenceOptions) -> FenceShape:
         boat = result.summary.boat  # type: ignore[attr-defined]
         polygon = result.area.polygon  # type: ignore[attr-defined]
         parts = tuple(shapely.get_parts(polygon))
@@ -340,7 +353,13 @@ class _Shape:
 
     def fence(self, tracks: Sequence[np.ndarray], storage: int) -> _Fitted | _Needs:
         """The fewest-point fence holding ``tracks`` within ``storage`` bytes, or what the
-        smallest one found needs."""
+        smallest one found needs (drawn once for the same tracks and storage)."""
+        key = (storage, *((t.shape, t.tobytes()) for t in tracks))
+        if key not in self._fences:
+            self._fences[key] = self._drawn(tracks, storage)
+        return self._fences[key]
+
+    def _drawn(self, tracks: Sequence[np.ndarray], storage: int) -> _Fitted | _Needs:
         lines = _track_lines(tracks)
         smallest: _Needs | None = None
         for clearance in self.clearances():
@@ -427,7 +446,7 @@ def _fence_set(
     tracks: list[np.ndarray],
     area: object,
     options: FenceOptions,
-    shape: _Shape,
+    shape: FenceShape,
 ) -> FenceSet:
     inclusion = fit.zones[0].shape
     exclusions = [z.shape for z in fit.zones[1:]]
