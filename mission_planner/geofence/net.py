@@ -326,7 +326,7 @@ class FenceShape:
     )
     #: every fence drawn, by storage and tracks: a re-cut's probes draw the fences of the
     #: pieces it keeps, and the net after the re-cut those of every sortie it left alone
-    #: (on Jocassee the two nets took 27 s of the fence stage's 44, the probes 15)
+    #: (Jocassee's fenced missions ask for 159 fences, 97 of them new: 16 s of drawing)
     _fences: dict[tuple, _Fitted | _Needs] = field(default_factory=dict, compare=False, repr=False)
 
     @classmethod
