@@ -71,12 +71,19 @@ def shore_sites(area: Any, passes: Any, k: int) -> tuple:
     """The shore points nearest k k-means centroids of the pass midpoints (seed 0), lon/lat."""
     import numpy as np
     from scipy.cluster.vq import kmeans2
-    from shapely.geometry import Point
-    from shapely.ops import nearest_points
 
     mids = np.array([((p.a[0] + p.b[0]) / 2, (p.a[1] + p.b[1]) / 2) for p in passes])
     centres, _ = kmeans2(mids, k, seed=0, minit="++")
-    shore = [nearest_points(area.polygon.boundary, Point(c))[0] for c in centres]
+    return _nearest_shore_lonlat(area, centres)
+
+
+def _nearest_shore_lonlat(area: Any, points: Any) -> tuple:
+    """The lake's shore point nearest each of ``points`` ((n, 2) metres), lon/lat."""
+    import numpy as np
+    from shapely.geometry import Point
+    from shapely.ops import nearest_points
+
+    shore = [nearest_points(area.polygon.boundary, Point(c))[0] for c in points]
     lon, lat = area.to_lonlat(np.array([p.x for p in shore]), np.array([p.y for p in shore]))
     return tuple((float(a), float(b)) for a, b in zip(lon, lat, strict=True))
 
@@ -90,8 +97,6 @@ def water_sites(result: Any, k: int) -> tuple[tuple[tuple[float, float], ...], f
     round by water from the passes it was to serve. Pass ends, not midpoints: a sortie drives
     out to an end, and one of Lake Saimaa's passes is 62.8 km long."""
     import numpy as np
-    from shapely.geometry import Point
-    from shapely.ops import nearest_points
 
     mesh = result.transits.mesh
     ends = np.array([e for p in result.passes for e in (p.a, p.b)], dtype=float)
@@ -101,10 +106,5 @@ def water_sites(result: Any, k: int) -> tuple[tuple[tuple[float, float], ...], f
         nxt = int(np.argmax(np.where(np.isfinite(far), far, -1.0)))
         chosen.append(nxt)
         far = np.minimum(far, mesh.distances_from(tuple(ends[nxt]), ends))
-    shore = result.area.polygon.boundary
-    points = [nearest_points(shore, Point(ends[c]))[0] for c in chosen]
-    lon, lat = result.area.to_lonlat(
-        np.array([p.x for p in points]), np.array([p.y for p in points])
-    )
-    sites = tuple((float(a), float(b)) for a, b in zip(lon, lat, strict=True))
+    sites = _nearest_shore_lonlat(result.area, ends[chosen])
     return sites, float(np.max(far[np.isfinite(far)]))

@@ -123,11 +123,12 @@ def plan_missions(result: Any, options: MissionOptions) -> PlannedMissions:
     limits = _limits(options, profile)
     whole, reason = _whole_missions(result, options, limits)
     campaign = None
-    pieces = pass_pieces(result.passes, result.tours, limits.budget_m)
-    builders = [_builder(result, pieces, options, profile, limits)] * len(result.tours)
+    builders: list[SortieBuilder] = []  # a campaign's (the safety net re-cuts with them)
     if whole is not None:
         missions = whole
     else:
+        pieces = pass_pieces(result.passes, result.tours, limits.budget_m)
+        builders = [_builder(result, pieces, options, profile, limits)] * len(result.tours)
         campaign = plan_campaign(
             result,
             builders,

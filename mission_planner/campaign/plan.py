@@ -285,9 +285,8 @@ def _no_fit_text(
     builder: SortieBuilder, fig: StepFigures, ways: Any, step: int, limits: CampaignLimits
 ) -> str:
     """Why the pass at ``step`` fits no sortie: its distance and the endurance it needs."""
-    pass_index = builder.plan_pass(fig.steps[step].pass_index)
-    lon, lat = builder.to_lonlat(fig.entries[step : step + 1, 0], fig.entries[step : step + 1, 1])
-    where = f"pass {pass_index} (at {float(lon[0]):.5f},{float(lat[0]):.5f})"
+    x, y = fig.entries[step, :2]
+    where = _pass_where(builder, fig.steps[step].pass_index, float(x), float(y))
     out = ways.out_m[:, step]
     if not np.isfinite(out).any():
         return f"{where}: no launch site reaches it by water; give a --launch on its water"
@@ -306,10 +305,7 @@ def _no_fit_text(
 def _too_long_text(builder: SortieBuilder, sortie: Sortie, limits: CampaignLimits) -> str:
     step = sortie.tour.steps[0]
     entry = builder.passes[step.pass_index].entry(step.reverse)
-    lon, lat = builder.to_lonlat(np.array([entry.x_m]), np.array([entry.y_m]))
-    where = (
-        f"pass {builder.plan_pass(step.pass_index)} (at {float(lon[0]):.5f},{float(lat[0]):.5f})"
-    )
+    where = _pass_where(builder, step.pass_index, entry.x_m, entry.y_m)
     if sortie.items > limits.max_items:
         return (
             f"{where}: a sortie out to it and back alone needs {sortie.items} mission items, "
@@ -318,6 +314,13 @@ def _too_long_text(builder: SortieBuilder, sortie: Sortie, limits: CampaignLimit
             "launch site nearer to it"
         )
     return _endurance_text(where, sortie.way_m / 2, sortie.length_m, limits)
+
+
+def _pass_where(builder: SortieBuilder, k: int, x_m: float, y_m: float) -> str:
+    """How errors name pass ``k`` of the builder's passes, entered at (x, y): by the plan's
+    number and the entry's lon/lat."""
+    lon, lat = builder.to_lonlat(np.array([x_m]), np.array([y_m]))
+    return f"pass {builder.plan_pass(k)} (at {float(lon[0]):.5f},{float(lat[0]):.5f})"
 
 
 def _endurance_text(where: str, distance_m: float, need_m: float, limits: CampaignLimits) -> str:
