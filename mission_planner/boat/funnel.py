@@ -6,8 +6,11 @@
 (left, right as seen travelling along the route) and runs the "simple stupid funnel" (Lee &
 Preparata) through them: the shortest path inside that chain of triangles, bending only at
 its corners. In Python, with a NumPy pair per point, it was 5 ms a transit and a third of a
-boat plan's pricing (profile in issue 19's note); compiled it is a few microseconds. The
-kernels are cached on disk (``cache=True``): the first run on a machine compiles it.
+boat plan's pricing (profile in issue 19's note); compiled it is a few microseconds.
+``route_legs`` runs the funnel to many targets from one Dijkstra's predecessors and keeps only
+what a campaign's ways need of each route (length, legs, last bearing): Lake Saimaa's 80
+sites by ~100,000 pass ends were over 25 minutes as a Python loop of funnels. The kernels are
+cached on disk (``cache=True``): the first run on a machine compiles them.
 """
 
 from __future__ import annotations
@@ -15,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["taut_route", "triangle_route"]
+__all__ = ["route_legs", "taut_route", "triangle_route"]
 
 _EPS = 1e-9
 
@@ -83,6 +86,67 @@ def _taut_route(pred, src, dst, px, py, qx, qy, corners, neighbours):  # pragma:
     left[g - 1, 0] = right[g - 1, 0] = qx
     left[g - 1, 1] = right[g - 1, 1] = qy
     return _funnel(left, right)
+
+
+def route_legs(
+    pred: np.ndarray,
+    src: int,
+    p: tuple[float, float],
+    targets: np.ndarray,
+    ends: np.ndarray,
+    dst: np.ndarray,
+    corners: np.ndarray,
+    neighbours: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """From ``p`` in triangle ``src``, the taut route to each target (n, 2) in triangle
+    ``dst[k]`` and on straight to ``ends[k]``: its length (inf where ``dst`` is -1 or ``pred``
+    does not reach it), its legs longer than a nanometre, and the last such leg's bearing
+    (radians; nan where there are none)."""
+    return _route_legs(
+        np.asarray(pred, dtype=np.int64),
+        src,
+        float(p[0]),
+        float(p[1]),
+        np.ascontiguousarray(targets, dtype=np.float64),
+        np.ascontiguousarray(ends, dtype=np.float64),
+        np.asarray(dst, dtype=np.int64),
+        corners,
+        neighbours,
+    )
+
+
+@njit(cache=True, nogil=True)
+def _route_legs(pred, src, px, py, targets, ends, dst, corners, neighbours):  # pragma: no cover
+    n = len(targets)
+    length = np.full(n, np.inf)
+    legs = np.zeros(n, np.int64)
+    bearing = np.full(n, np.nan)
+    for k in range(n):
+        d = dst[k]
+        if d < 0 or (d != src and pred[d] < 0):
+            continue
+        qx, qy = targets[k, 0], targets[k, 1]
+        if d == src:
+            route = np.empty((2, 2))
+            route[0, 0], route[0, 1], route[1, 0], route[1, 1] = px, py, qx, qy
+        else:
+            route = _taut_route(pred, src, d, px, py, qx, qy, corners, neighbours)
+        total = 0.0
+        count = 0
+        for i in range(len(route)):
+            ax, ay = route[i, 0], route[i, 1]
+            if i + 1 < len(route):
+                bx, by = route[i + 1, 0], route[i + 1, 1]
+            else:
+                bx, by = ends[k, 0], ends[k, 1]
+            step = np.hypot(bx - ax, by - ay)
+            if step > 1e-9:
+                total += step
+                count += 1
+                bearing[k] = np.arctan2(by - ay, bx - ax)
+        length[k] = total
+        legs[k] = count
+    return length, legs, bearing
 
 
 @njit(cache=True, nogil=True, inline="always")

@@ -19,7 +19,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 from shapely.geometry import MultiPolygon, Polygon
 
-from mission_planner.boat.funnel import taut_route, triangle_route
+from mission_planner.boat.funnel import route_legs, taut_route, triangle_route
 
 __all__ = ["NavMesh"]
 
@@ -54,15 +54,10 @@ class NavMesh:
 
     def distances_from(self, p: tuple[float, float], targets: np.ndarray) -> np.ndarray:
         """The length of the shortest water route from ``p`` to each target (n, 2), metres;
-        inf where :meth:`routes_from` finds none. (Distances along the triangles' centroids
+        inf where :meth:`legs_from` finds none. (Distances along the triangles' centroids
         would be one Dijkstra without the funnels, but on a coarse outline's long thin
         triangles they zigzag: 3.5-9x the route on Lake Saimaa.)"""
-        return np.array(
-            [
-                np.inf if r is None else float(np.hypot(*np.diff(r, axis=0).T).sum())
-                for r in self.routes_from(p, targets)
-            ]
-        )
+        return self.legs_from(p, targets)[0]
 
     def _triangles_of(self, points: np.ndarray) -> np.ndarray:
         """A triangle holding each point (n, 2), -1 where none does."""
@@ -99,27 +94,22 @@ class NavMesh:
             return None
         return taut_route(mine.pred, src, dst, p, q, self._xy, self._neighbours)
 
-    def routes_from(self, p: tuple[float, float], targets: np.ndarray) -> list[np.ndarray | None]:
-        """Shortest water polylines from ``p`` to every target (n, 2), one Dijkstra for all:
-        a launch site's ways out to every pass end. None where a target is outside the water
-        or no route joins it."""
-        src = self.locate(p)
+    def legs_from(
+        self, p: tuple[float, float], targets: np.ndarray, ends: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The shortest water routes from ``p`` to every target (n, 2), one Dijkstra for all,
+        each then straight on to ``ends[k]`` (default: the target): a launch site's ways out to
+        every pass end. Per route its length (inf where a target is outside the water or no
+        route joins it), legs and last leg's bearing (``funnel.route_legs``)."""
         targets = np.asarray(targets, dtype=float).reshape(-1, 2)
+        ends = targets if ends is None else np.asarray(ends, dtype=float).reshape(-1, 2)
+        src = self.locate(p)
         if src is None:
-            return [None] * len(targets)
+            n = len(targets)
+            return np.full(n, np.inf), np.zeros(n, dtype=np.int64), np.full(n, np.nan)
         _, pred = dijkstra(self._graph, indices=src, return_predecessors=True)
         tri = self._triangles_of(targets)
-        routes: list[np.ndarray | None] = []
-        for q, dst in zip(targets, tri, strict=True):
-            if dst < 0 or (dst != src and pred[dst] < 0):
-                routes.append(None)
-            elif dst == src:
-                routes.append(np.array([p, q], dtype=float))
-            else:
-                routes.append(
-                    taut_route(pred, src, int(dst), p, (q[0], q[1]), self._xy, self._neighbours)
-                )
-        return routes
+        return route_legs(pred, src, p, targets, ends, tri, self._xy, self._neighbours)
 
 
 def _neighbours(xy: np.ndarray) -> np.ndarray:

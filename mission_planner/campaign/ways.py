@@ -187,43 +187,23 @@ def _dubins_ways(
 def _water_ways(
     xy: tuple[float, float], fig: StepFigures, transits: WaterTransits, tol: float
 ) -> tuple[np.ndarray, ...]:
-    """A boat's ways: the water route from the site to each pass end, plus its end turns."""
-    out = _routes(xy, fig.entries, transits, tol, arriving=True)
-    back = _routes(xy, fig.exits, transits, tol, arriving=False)
-    return out[0], back[0], out[1], back[1]
-
-
-def _routes(
-    xy: tuple[float, float],
-    poses: np.ndarray,
-    transits: WaterTransits,
-    tol: float,
-    *,
-    arriving: bool,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Lengths and item estimates of the ways between the site and each pose."""
+    """A boat's ways: the water route from the site to each pass end, plus its end turns.
+    Out to the entries and back from the exits are the same routes (one Dijkstra for both),
+    each ending in the turn from its last leg onto the pass, or off it."""
+    n = len(fig)
+    poses = np.vstack([fig.entries, fig.exits])
     r = transits.turn_radius_m
-    targets = _into(transits.mesh_water, poses[:, :2])
-    routes = transits.mesh.routes_from(xy, targets)
-    length = np.full(len(poses), np.inf)
-    items = np.zeros(len(poses), dtype=np.int64)
-    for k, route in enumerate(routes):
-        if route is None:
-            continue
-        legs = np.diff(np.vstack([route, poses[k, :2]]), axis=0)
-        steps = np.hypot(*legs.T)
-        legs, steps = legs[steps > 1e-9], steps[steps > 1e-9]
-        if len(legs) == 0:
-            length[k], items[k] = 0.0, 2
-            continue
-        bearing = np.arctan2(legs[:, 1], legs[:, 0])
-        # The pass end's heading, travelling site -> pass (a way back runs the other way).
-        end = poses[k, 2] if arriving else poses[k, 2] + math.pi
-        turn = abs(_wrap(end - bearing[-1]))
-        length[k] = float(steps.sum()) + r * turn
-        corners = len(bearing) - 1  # one waypoint each (``build.way_by_water``'s legs)
-        items[k] = 2 + corners + 2 * int(_chords(r, np.array([turn + _CORNER_TURN_RAD]), tol)[0])
-    return length, items
+    length, legs, bearing = transits.mesh.legs_from(
+        xy, _into(transits.mesh_water, poses[:, :2]), poses[:, :2]
+    )
+    # The pass end's heading, travelling site -> pass (a way back runs the other way).
+    towards = poses[:, 2] + np.r_[np.zeros(n), np.full(n, math.pi)]
+    turn = np.where(legs > 0, np.abs(_wrap(towards - np.nan_to_num(bearing))), 0.0)
+    length = np.where(legs > 0, length + r * turn, np.where(np.isfinite(length), 0.0, np.inf))
+    # One waypoint a corner (``build.way_by_water``'s legs), and the turn's chords.
+    items = 2 + np.maximum(legs - 1, 0) + 2 * _chords(r, turn + _CORNER_TURN_RAD, tol)
+    items = np.where(np.isfinite(length) & (legs > 0), items, np.where(np.isfinite(length), 2, 0))
+    return length[:n], length[n:], items[:n], items[n:]
 
 
 def _into(water: object, xy: np.ndarray) -> np.ndarray:

@@ -72,6 +72,18 @@ def test_navmesh_water_distances_go_round_the_land_and_say_where_none():
     np.testing.assert_allclose(far, [10, round_it, np.inf, np.inf])
 
 
+def test_navmesh_route_legs_count_the_corners_and_end_straight_on():
+    water = box(0, 0, 100, 100).difference(box(45, 0, 55, 80))
+    targets = np.array([(80, 10), (30, 10), (20, 10)])
+    ends = np.array([(80, 5), (30, 10), (20, 10)])  # the first goes on 5 m past its target
+    length, legs, bearing = NavMesh(water).legs_from((20, 10), targets, ends)
+    round_it = math.hypot(25, 70) + 10 + math.hypot(25, 70)
+    np.testing.assert_allclose(length, [round_it + 5, 10, 0])
+    np.testing.assert_array_equal(legs, [4, 1, 0])  # round the peninsula, then south
+    np.testing.assert_allclose(bearing[:2], [-math.pi / 2, 0])
+    assert math.isnan(bearing[2])  # no leg: the site is the target
+
+
 def test_navmesh_straight_line_inside_one_convex_piece():
     mesh = NavMesh(box(0, 0, 1000, 1000))
     route = mesh.shortest_path((10, 10), (990, 900))
