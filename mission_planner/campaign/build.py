@@ -10,6 +10,7 @@ until every piece fits.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import itertools
 import math
 from collections.abc import Sequence
@@ -20,7 +21,13 @@ import numpy as np
 from mission_planner.boat import WaterTransits
 from mission_planner.campaign.split import NoSortieFits, exact_split
 from mission_planner.campaign.types import LaunchSite, Sortie
-from mission_planner.campaign.ways import SiteWays, StepFigures, site_ways, step_figures
+from mission_planner.campaign.ways import (
+    SiteWays,
+    StepFigures,
+    WaterLegs,
+    site_ways,
+    step_figures,
+)
 from mission_planner.coverage.solve_tour import solve_tour
 from mission_planner.coverage.tour import Transit, tour_to_path
 from mission_planner.coverage.types import (
@@ -94,7 +101,12 @@ class SortieBuilder:
 
     def ways(self, sites_xy: Sequence[tuple[float, float]], fig: StepFigures) -> SiteWays:
         """The ways between the sites and ``fig``'s steps (``ways.site_ways``)."""
-        return site_ways(sites_xy, fig, self.turn_radius_m, self.transits, self.arc_tolerance_m)
+        return site_ways(sites_xy, fig, self.turn_radius_m, self.arc_tolerance_m, self._water)
+
+    @functools.cached_property
+    def _water(self) -> WaterLegs | None:
+        """A boat's routes from its sites to the pass ends, each site's found once."""
+        return None if self.transits is None else WaterLegs(self.passes, self.transits)
 
     def build(self, vehicle: int, site: LaunchSite, steps: Sequence[TourStep]) -> Sortie:
         """The sortie as written, whether or not it fits (see :meth:`fits`)."""

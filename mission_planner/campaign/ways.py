@@ -4,9 +4,10 @@ For one vehicle's tour, each step (a pass in its direction) has its coverage len
 transit into it from the step before (as the plan drives it: a Dubins path, or a boat's way by
 water) and the mission items both take. From every launch site, the way out to each step's
 entry and back from its exit: exact Dubins lengths for a free plane; for a boat, the water
-route (one Dijkstra over the navmesh per site, then a funnel per pass end) plus the turn onto
-the pass. Item counts of the ways are estimates from the turns they make; the sorties built
-from them are checked exactly (``campaign.build``), so an estimate never reaches a vehicle.
+route (one Dijkstra over the navmesh per site, then a funnel per pass end, found once per site
+and looked up after: ``WaterLegs``) plus the turn onto the pass. Item counts of the ways are
+estimates from the turns they make; the sorties built from them are checked exactly
+(``campaign.build``), so an estimate never reaches a vehicle.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from mission_planner.coverage.tour import leg_lengths
 from mission_planner.coverage.types import Pass, Path, Pose, Segment, Straight, TourStep
 from mission_planner.mission.build import track_points
 
-__all__ = ["SiteWays", "StepFigures", "site_ways", "step_figures"]
+__all__ = ["SiteWays", "StepFigures", "WaterLegs", "site_ways", "step_figures"]
 
 # The turn the connector at a way's pass end may add to the turn onto the pass (radians).
 _CORNER_TURN_RAD = math.pi / 3
@@ -106,6 +107,40 @@ class SiteWays:
         )
 
 
+class WaterLegs:
+    """The water routes from a site to every pass end, each site's found once (one Dijkstra,
+    a funnel an end: ``NavMesh.legs_from``) and looked up per step after. A campaign splits
+    its tours again and again from the same sites over the same pass ends (every round of
+    ``plan._optimise``, every re-cut); on Lake Saimaa the routes were 45 % of its time."""
+
+    def __init__(self, passes: Sequence[Pass], transits: WaterTransits) -> None:
+        # per pass: its entries driven up and down, then its exits (a lead-in's start is its
+        # own point); the same point is routed once
+        ends = [(p.entry(False), p.entry(True), p.exit(False), p.exit(True)) for p in passes]
+        xy = np.array([(q.x_m, q.y_m) for four in ends for q in four], dtype=float)
+        self._ends, inverse = np.unique(xy.reshape(-1, 2), axis=0, return_inverse=True)
+        self._slots = inverse.reshape(-1, 4)
+        self._transits = transits
+        self._targets: np.ndarray | None = None  # the ends, moved into the routing water
+        self._sites: dict[tuple[float, float], tuple[np.ndarray, ...]] = {}
+
+    def of(
+        self, site_xy: tuple[float, float], steps: Sequence[TourStep], *, out: bool
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Length, legs and last bearing (``NavMesh.legs_from``) of the route from the site to
+        each step's entry (``out``) or to its exit, in the steps' order."""
+        if site_xy not in self._sites:
+            if self._targets is None:
+                self._targets = _into(self._transits.mesh_water, self._ends)
+            found = self._transits.mesh.legs_from(site_xy, self._targets, self._ends)
+            self._sites[site_xy] = found
+        passes = np.array([s.pass_index for s in steps], dtype=np.int64)
+        reverse = np.array([s.reverse for s in steps], dtype=np.int64)
+        end = self._slots[passes, reverse + (0 if out else 2)]
+        length, legs, bearing = self._sites[site_xy]
+        return length[end], legs[end], bearing[end]
+
+
 def step_figures(
     steps: Sequence[TourStep],
     passes: Sequence[Pass],
@@ -154,14 +189,15 @@ def site_ways(
     sites_xy: Sequence[tuple[float, float]],
     fig: StepFigures,
     turn_radius_m: float,
-    transits: WaterTransits | None,
     arc_tolerance_m: float,
+    water: WaterLegs | None,
 ) -> SiteWays:
-    """The ways between every site and every step (see the module docstring)."""
+    """The ways between every site and every step (see the module docstring): by ``water``
+    for a boat, Dubins paths for a free plane (None)."""
     rows = [
         _dubins_ways(xy, fig, turn_radius_m, arc_tolerance_m)
-        if transits is None
-        else _water_ways(xy, fig, transits, arc_tolerance_m)
+        if water is None
+        else _water_ways(xy, fig, water, turn_radius_m, arc_tolerance_m)
         for xy in sites_xy
     ]
     out_m, back_m, out_items, back_items = (np.array(col) for col in zip(*rows, strict=True))
@@ -185,17 +221,14 @@ def _dubins_ways(
 
 
 def _water_ways(
-    xy: tuple[float, float], fig: StepFigures, transits: WaterTransits, tol: float
+    xy: tuple[float, float], fig: StepFigures, water: WaterLegs, r: float, tol: float
 ) -> tuple[np.ndarray, ...]:
-    """A boat's ways: the water route from the site to each pass end, plus its end turns.
-    Out to the entries and back from the exits are the same routes (one Dijkstra for both),
-    each ending in the turn from its last leg onto the pass, or off it."""
+    """A boat's ways: the water route from the site to each pass end, each ending in the turn
+    from its last leg onto the pass, or off it."""
+    routes = [water.of(xy, fig.steps, out=out) for out in (True, False)]
+    length, legs, bearing = (np.concatenate(col) for col in zip(*routes, strict=True))
     n = len(fig)
     poses = np.vstack([fig.entries, fig.exits])
-    r = transits.turn_radius_m
-    length, legs, bearing = transits.mesh.legs_from(
-        xy, _into(transits.mesh_water, poses[:, :2]), poses[:, :2]
-    )
     # The pass end's heading, travelling site -> pass (a way back runs the other way).
     towards = poses[:, 2] + np.r_[np.zeros(n), np.full(n, math.pi)]
     turn = np.where(legs > 0, np.abs(_wrap(towards - np.nan_to_num(bearing))), 0.0)
