@@ -28,6 +28,7 @@ import numpy as np
 from mission_planner.coverage.types import Path
 from mission_planner.defaults import DEFAULT_RESERVE
 from mission_planner.errors import InvalidOption, TooManyItems, UnsafePlan
+from mission_planner.gc_tuning import survivors_frozen
 from mission_planner.mission import (
     Mission,
     ToLonLat,
@@ -112,6 +113,7 @@ class PlannedMissions:
     net: SafetyNet | None = None
 
 
+@survivors_frozen()
 def plan_missions(result: Any, options: MissionOptions) -> PlannedMissions:
     """The missions of ``result`` (a Plan) as ``options`` ask, checked; raises UnsafePlan."""
     from mission_planner.campaign import plan_campaign

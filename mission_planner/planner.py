@@ -41,6 +41,7 @@ from mission_planner.coverage.trim_tour import solve_trimmed
 from mission_planner.coverage.types import Cell, Pass, Path, Tour
 from mission_planner.coverage.verify import coverage_fraction
 from mission_planner.errors import InfeasiblePlan, InvalidOption, UnsafePlan
+from mission_planner.gc_tuning import survivors_frozen
 from mission_planner.geo import Area, load_area
 from mission_planner.layout import (
     Layout,
@@ -152,6 +153,7 @@ def plan(
     return plan_request(area_geojson, request, progress=progress, executor=executor)
 
 
+@survivors_frozen()
 def plan_request(
     area_geojson: str | FilePath | dict[str, Any] | Area,
     request: PlanRequest,
