@@ -18,7 +18,7 @@ LAYERS: tuple[frozenset[str], ...] = tuple(
     frozenset(layer)
     for layer in (
         {"errors"},
-        {"defaults", "fileio", "dask_cluster"},
+        {"defaults", "fileio", "dask_cluster", "gc_tuning"},
         {"geo", "sensor"},
         {"coverage"},
         {"boat"},
