@@ -4,7 +4,7 @@ the clearance from every mission's track to its fence (an independent check), wa
     python bench/fence.py [--lakes sample_lake,lake_monticello_sc,...] [--time-limit S]
                           [--swath 60] [--endurance 4] [--sites 1] [--timeout 1800]
                           [--iterations N] [--sd-kb KB] [--sites-by kmeans|water]
-                          [--name fence]
+                          [--exact-split] [--name fence]
 
 Per lake, one boat plan at --swath (60 m), 8 m turn radius, 5 m shore margin (fresh process),
 its missions (sorties) without a fence, then with the fence at 2.5 m fence margin within
@@ -16,8 +16,10 @@ reads only what goes to the autopilot: the fence zones in degrees and the missio
 0 the internal 672 bytes, K a microSD file of K KB (BRD_SD_FENCE, ``--fence-sd-kb``), all
 from one plan. ``--sites N``: launch sites at the shore nearest N k-means centroids of the
 passes, or with ``--sites-by water`` farthest-first by water distance (``water_sites``: on
-Lake Saimaa's labyrinth a centroid's nearest shore can be far round by water). Writes
-bench/results/<--name>.json/.md.
+Lake Saimaa's labyrinth a centroid's nearest shore can be far round by water).
+``--exact-split``: both campaigns stop at the exact split (``MissionOptions.optimise`` False:
+no rounds re-solving every sortie; on Saimaa's ~2,500 sorties the rounds alone are over an
+hour). Writes bench/results/<--name>.json/.md.
 """
 
 from __future__ import annotations
@@ -46,6 +48,7 @@ def _one(
     iterations: int | None = None,
     sd_kbs: tuple[int, ...] = (0,),
     sites_by: str = "kmeans",
+    optimise: bool = True,
 ) -> dict:
     """One plan of ``lake``, its sorties without a fence, then a row per fence storage
     (``sd_kbs``: 0 the internal 672 bytes, else a microSD file of that many KB)."""
@@ -73,13 +76,16 @@ def _one(
         launches, farthest = water_sites(result, sites)
     elif sites > 1:
         launches = shore_sites(result.area, result.passes, sites)
-    bare = plan_missions(result, MissionOptions(endurance_h=endurance_h, launches=launches))
+    bare = plan_missions(
+        result, MissionOptions(endurance_h=endurance_h, launches=launches, optimise=optimise)
+    )
     plan_s = time.perf_counter() - t0
     head = {
         "lake": lake,
         "swath_m": swath_m,
         "sites": sites,
         "sites_by": sites_by if sites > 1 else None,
+        "optimised": optimise,
         "farthest_km": None if farthest is None else farthest / 1000,
         "sorties_bare": len(bare.missions),
         "km_bare": sum(_km(m.mission) for m in bare.missions),
@@ -88,7 +94,7 @@ def _one(
     rows = []
     for kb in sd_kbs:
         try:
-            row = head | _fenced(result, endurance_h, launches, kb or None)
+            row = head | _fenced(result, endurance_h, launches, kb or None, optimise)
         except InfeasiblePlan as exc:  # a storage given that some sortie's fence exceeds
             row = head | {"sd_kb": kb, "error": str(exc)}
         print(row, flush=True)  # in the log as it comes: a long lake keeps what it measured
@@ -96,7 +102,9 @@ def _one(
     return {"rows": rows}
 
 
-def _fenced(result: object, endurance_h: float, launches: object, sd_kb: int | None) -> dict:
+def _fenced(
+    result: object, endurance_h: float, launches: object, sd_kb: int | None, optimise: bool
+) -> dict:
     """The missions again with the fence (and its re-cut), and the fence's figures."""
     import shapely
 
@@ -109,6 +117,7 @@ def _fenced(result: object, endurance_h: float, launches: object, sd_kb: int | N
         endurance_h=endurance_h,
         launches=launches,
         geofence=FenceOptions(fence_margin_m=2.5, sd_fence_kb=sd_kb),
+        optimise=optimise,
     )
     produced = plan_missions(result, options)
     t2 = time.perf_counter()
@@ -175,6 +184,9 @@ def main() -> None:
     ap.add_argument("--sites-by", choices=("kmeans", "water"), default="kmeans")
     ap.add_argument("--timeout", type=float, default=1800, help="seconds per lake")
     ap.add_argument(
+        "--exact-split", action="store_true", help="campaigns without the optimiser's rounds"
+    )
+    ap.add_argument(
         "--sd-kb",
         default="0",
         help="fence storages, comma-separated: 0 the internal 672 bytes, K a microSD file of "
@@ -193,6 +205,7 @@ def main() -> None:
             args.iterations,
             tuple(int(k) for k in args.sd_kb.split(",")),
             args.sites_by,
+            not args.exact_split,
             timeout_s=args.timeout,
         )
         for row in found.get("rows", [found]):  # no rows: the error
@@ -210,6 +223,7 @@ def _write(name: str, rows: list[dict]) -> None:
             ("swath_m", "swath m", ".0f"),
             ("sites", "sites", ""),
             ("sites_by", "sites by", ""),
+            ("optimised", "optimised", ""),
             ("farthest_km", "farthest pass by water km", ".1f"),
             ("sd_kb", "microSD KB", ""),
             ("budget", "fence points", ""),

@@ -235,11 +235,13 @@ def plan_safety_net(
         for m in missions
     }
     storage = 8 * budget
+    # one fence round every mission, if it fits; else one each (where the missions' tracks
+    # fall apart in pieces, as sorties from far-apart sites can, no one fence holds them)
     whole = shape.fence([tracks[s] for s in stems], storage)
     if (isinstance(whole, _Fitted) and whole.islands_unfenced == 0) or len(stems) == 1:
-        fitted = [(tuple(stems), whole)]
+        fitted = [(tuple(stems), shape.drawn_or_refused(whole, [tracks[s] for s in stems]))]
     else:
-        fitted = [((s,), shape.fence([tracks[s]], storage)) for s in stems]
+        fitted = [((s,), shape.own_fence(tracks[s], storage)) for s in stems]
     sets, unfenced = [], []
     for stems, fit in fitted:
         if isinstance(fit, _Needs):
@@ -286,7 +288,7 @@ def fence_fits(
 
     def fits(mission: Mission) -> bool:
         track = mission_track_xy(mission, from_lonlat)
-        return isinstance(shape.fence([track], storage), _Fitted)
+        return isinstance(shape.own_fence(track, storage), _Fitted)
 
     return fits
 
@@ -351,15 +353,38 @@ class FenceShape:
         gap = self.shore_margin_m - self.fence_margin_m
         return [share * gap for share in _BOAT_CLEARANCE_SHARES]
 
-    def fence(self, tracks: Sequence[np.ndarray], storage: int) -> _Fitted | _Needs:
+    def fence(self, tracks: Sequence[np.ndarray], storage: int) -> _Fitted | _Needs | None:
         """The fewest-point fence holding ``tracks`` within ``storage`` bytes, or what the
-        smallest one found needs (drawn once for the same tracks and storage)."""
+        smallest one found needs; None where no fence holds them at any clearance (they fall
+        apart in pieces, or come too near the shore). Drawn once for the same tracks and
+        storage."""
         key = (storage, *((t.shape, t.tobytes()) for t in tracks))
         if key not in self._fences:
             self._fences[key] = self._drawn(tracks, storage)
         return self._fences[key]
 
-    def _drawn(self, tracks: Sequence[np.ndarray], storage: int) -> _Fitted | _Needs:
+    def own_fence(self, track: np.ndarray, storage: int) -> _Fitted | _Needs:
+        """One mission's fence (:meth:`fence`): one track never falls apart, so where none
+        holds it the track is too near the shore, an error."""
+        return self.drawn_or_refused(self.fence([track], storage), [track])
+
+    def drawn_or_refused(
+        self, fit: _Fitted | _Needs | None, tracks: Sequence[np.ndarray]
+    ) -> _Fitted | _Needs:
+        """``fit``, the fence of ``tracks``; where there is none, the error that says how
+        near the shore they come."""
+        if fit is not None:
+            return fit
+        shore = shapely.union_all([p.boundary for p in self.parts])
+        near = float(shapely.distance(_track_lines(tracks), shore))
+        least = min(self.clearances())
+        raise InfeasiblePlan(
+            f"no fence fits between the shore and the missions: they come within "
+            f"{near:.2f} m of the shore, inside the {self.fence_margin_m:g} m fence margin "
+            f"plus the least clearance ({least:.2f} m); lower --fence-margin"
+        )
+
+    def _drawn(self, tracks: Sequence[np.ndarray], storage: int) -> _Fitted | _Needs | None:
         lines = _track_lines(tracks)
         smallest: _Needs | None = None
         for clearance in self.clearances():
@@ -368,15 +393,6 @@ class FenceShape:
                 return fit
             if fit is not None and (smallest is None or fit.points < smallest.points):
                 smallest = fit
-        if smallest is None:
-            shore = shapely.union_all([p.boundary for p in self.parts])
-            near = float(shapely.distance(lines, shore))
-            least = min(self.clearances())
-            raise InfeasiblePlan(
-                f"no fence fits between the shore and the missions: they come within "
-                f"{near:.2f} m of the shore, inside the {self.fence_margin_m:g} m fence margin "
-                f"plus the least clearance ({least:.2f} m); lower --fence-margin"
-            )
         return smallest
 
     def _margin_of(self, k: int) -> tuple[BaseGeometry, list[Polygon]]:

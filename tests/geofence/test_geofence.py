@@ -131,6 +131,25 @@ def test_a_fence_over_the_storage_becomes_one_per_mission_then_an_error(boat):
         refuse_unfenced(net, tiny)
 
 
+def test_missions_whose_tracks_fall_apart_get_a_fence_each(boat):
+    """No one polygon holds tracks in pieces (sorties from far-apart sites): one fence each,
+    not the error of a track too near the shore (Lake Saimaa's first fenced campaign)."""
+    result, produced = boat
+    planned = produced.missions[0]
+    items = planned.mission.items
+    xy = mission_track_xy(planned.mission, result.area.from_lonlat_xy)
+    first = replace(planned, mission=replace(planned.mission, items=items[:6]))
+    near = LineString(xy[:6]).buffer(100.0)
+    k = next(k for k in range(6, len(items) - 6) if not near.intersects(LineString(xy[k : k + 6])))
+    far = (replace(items[0], x=items[k].x, y=items[k].y), *items[k : k + 5])
+    far_items = tuple(replace(it, seq=i) for i, it in enumerate(far))
+    second = replace(planned, stem="apart", mission=replace(planned.mission, items=far_items))
+    net = plan_safety_net(result, [first, second], FenceOptions())
+    assert net.per_mission and [s.stems for s in net.sets] == [(first.stem,), ("apart",)]
+    for fenced, mission in zip(net.sets, (first, second), strict=True):
+        assert check_fence(fenced.fence, [mission.mission], result.area.from_lonlat_xy).inside
+
+
 def test_sorties_whose_fence_does_not_fit_are_cut_until_it_does(boat):
     result, produced = boat
     budget = 30
