@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mission_planner.campaign.split_kernels import split_programme
 from mission_planner.campaign.ways import SiteWays, StepFigures
 
 __all__ = ["ROTATIONS", "Cut", "NoSortieFits", "best_rotation", "exact_split", "sortie_cost"]
@@ -55,24 +56,23 @@ def exact_split(
     link_m = np.where(np.isfinite(fig.link_m), fig.link_m, 2.0 * budget_m + 1.0)
     run = np.r_[0.0, np.cumsum(fig.coverage_m + link_m)]  # run[k]: steps 0..k-1, links in
     run_items = np.r_[0, np.cumsum(fig.pass_items + fig.link_items)]
-    best = np.full(n + 1, np.inf)
-    best[0] = 0.0
-    choice = np.zeros((n + 1, 3), dtype=np.int64)  # (first, site, items) of the last sortie
-    for j in range(1, n + 1):
-        # inner(i, j) = run[j] - run[i] - link[i]: steps i..j-1 without the way into step i.
-        lo = int(np.searchsorted(run, run[j] - budget_m - link_m.max(), side="left"))
-        i = np.arange(max(lo - 1, 0), j)
-        inner = run[j] - run[i] - link_m[i]
-        inner_items = run_items[j] - run_items[i] - fig.link_items[i]
-        cost = ways.out_m[:, i] + inner + ways.back_m[:, [j - 1]]  # (sites, i)
-        items = fixed_items + ways.out_items[:, i] + inner_items + ways.back_items[:, [j - 1]]
-        cost = np.where((cost <= budget_m) & (items <= item_cap), cost, np.inf)
-        total = best[i] + cost
-        site, k = np.unravel_index(int(np.argmin(total)), total.shape)
-        if not np.isfinite(total[site, k]):
-            raise NoSortieFits(j - 1)
-        best[j] = total[site, k]
-        choice[j] = (i[k], site, items[site, k])
+    # best[j]: the shortest campaign over steps 0..j-1; each j looks back over the i whose
+    # sortie [i, j) still fits, inner(i, j) = run[j] - run[i] - link[i] (compiled)
+    _, choice, unreached = split_programme(
+        run,
+        run_items,
+        link_m,
+        np.asarray(fig.link_items, dtype=np.int64),
+        ways.out_m,
+        ways.back_m,
+        ways.out_items,
+        ways.back_items,
+        float(budget_m),
+        int(item_cap),
+        int(fixed_items),
+    )
+    if unreached >= 0:
+        raise NoSortieFits(int(unreached))
     cuts = []
     j = n
     while j > 0:
