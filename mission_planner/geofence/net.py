@@ -20,6 +20,7 @@ on the tracks the autopilot will drive (straight from item to item, home again):
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -386,9 +387,11 @@ class FenceShape:
 
     def _drawn(self, tracks: Sequence[np.ndarray], storage: int) -> _Fitted | _Needs | None:
         lines = _track_lines(tracks)
+        # the open-water reach of the tracks is the same at every clearance: buffered once
+        reach = functools.cache(lambda: _buffer(lines, _OPEN_WATER_CLEARANCE_M))
         smallest: _Needs | None = None
         for clearance in self.clearances():
-            fit = self._fence_at(lines, clearance, storage)
+            fit = self._fence_at(lines, reach, clearance, storage)
             if isinstance(fit, _Fitted):
                 return fit
             if fit is not None and (smallest is None or fit.points < smallest.points):
@@ -404,7 +407,11 @@ class FenceShape:
         return self._margins[k]
 
     def _fence_at(
-        self, lines: BaseGeometry, clearance: float, storage: int
+        self,
+        lines: BaseGeometry,
+        reach: Callable[[], BaseGeometry],
+        clearance: float,
+        storage: int,
     ) -> _Fitted | _Needs | None:
         keep_clear = _buffer(lines, clearance)
         inner = _filled(keep_clear)
@@ -427,7 +434,7 @@ class FenceShape:
             outer = shapely.intersection(water, near)  # the fence's whole search lies in `near`
             outer = max(shapely.get_parts(outer), key=lambda p: p.intersection(inner).area)
             islands = [i for i in all_islands if i.intersects(near)]
-            keep_clear = _open_water_clearance(lines, keep_clear, outer, islands, band)
+            keep_clear = _open_water_clearance(reach(), keep_clear, outer, islands, band)
             inner = _filled(keep_clear)
             if inner is None:
                 return None
@@ -488,21 +495,20 @@ def _fence_set(
 
 
 def _open_water_clearance(
-    lines: BaseGeometry,
+    reach: BaseGeometry,
     keep_clear: BaseGeometry,
     outer: BaseGeometry,
     islands: Sequence[Polygon],
     band_m: float,
 ) -> BaseGeometry:
-    """``keep_clear`` widened to the open-water clearance from the tracks wherever the water
-    leaves room: up to ``band_m`` short of where the fence may go (``outer``, the islands),
-    so that the band is never narrower than where the tracks run along the shore margin."""
+    """``keep_clear`` widened to the open-water clearance from the tracks (``reach``: the
+    tracks buffered by it) wherever the water leaves room: up to ``band_m`` short of where
+    the fence may go (``outer``, the islands), so that the band is never narrower than where
+    the tracks run along the shore margin."""
     room = shapely.difference(
         _buffer(outer, -band_m), shapely.union_all([_buffer(i, band_m) for i in islands])
     )
-    wide = shapely.union(
-        keep_clear, shapely.intersection(_buffer(lines, _OPEN_WATER_CLEARANCE_M), room)
-    )
+    wide = shapely.union(keep_clear, shapely.intersection(reach, room))
     # a sliver of room cut off from the tracks (behind a point of land) is not clearance
     return shapely.union_all([p for p in shapely.get_parts(wide) if p.intersects(keep_clear)])
 
