@@ -88,7 +88,10 @@ def inclusion_zone(
         if chain_region is None:
             continue
         chain = np.asarray(chain_region.exterior.coords)[:-1]
-        candidate = Polygon(chain[fewest_chords(chain, allowed, inner)])
+        kept = fewest_chords(chain, allowed, inner)
+        if len(kept) < 3:  # chords on one side of ``inner``: there and back, no polygon
+            continue
+        candidate = Polygon(chain[kept])
         if _holds(candidate, inner, allowed) and (best is None or _count(candidate) < _count(best)):
             best = candidate
     if best is None:
@@ -125,8 +128,9 @@ def exclusion_zone(
     if region is None:
         return None
     chain = np.asarray(Polygon(region.exterior).exterior.coords)[:-1]
-    candidate = Polygon(chain[fewest_chords(chain, None, forbidden)])
-    if not _excludes(candidate, island, keep_clear):
+    kept = fewest_chords(chain, None, forbidden)
+    candidate = Polygon(chain[kept]) if len(kept) >= 3 else None  # else there and back
+    if candidate is None or not _excludes(candidate, island, keep_clear):
         candidate = Polygon(island.exterior)
     elif _count(candidate) > 3:
         edges = _vertices([island.buffer(_EDGE_INSET_M, _QUAD_SEGS)])
