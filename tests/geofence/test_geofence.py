@@ -59,6 +59,27 @@ def test_an_octagon_in_a_square_band_merges_into_the_bands_corners():
     assert len(fewer_vertices(octagon, np.array([(5.0, 5.0)]), outer, inner, (5.0, 5.0))) == 8
 
 
+def test_a_greedy_walk_there_and_back_is_no_polygon_and_the_next_chain_is_used(monkeypatch):
+    """The walk's chords are tested one by one, so on one of Lake Saimaa's sortie fences it
+    went out along a 4.4 km chord and straight back (two points): skipped, not a crash."""
+    from mission_planner.geofence import zones
+
+    calls = []
+
+    def first_there_and_back(chain, allowed, forbidden):
+        calls.append(len(chain))
+        return (
+            np.array([0, len(chain) // 2])
+            if len(calls) == 1
+            else fewest_chords(chain, allowed, forbidden)
+        )
+
+    monkeypatch.setattr(zones, "fewest_chords", first_there_and_back)
+    inner = box(400, 400, 600, 600)
+    zone = zones.inclusion_zone(box(0, 0, 1000, 1000), inner, 1.25, 84)
+    assert len(calls) == 2 and zone is not None and zone.polygon.contains(inner)
+
+
 def test_storage_is_counted_as_ardupilot_does_and_items_read_back():
     square = ((0.0, 0.0), (0.0, 0.001), (0.001, 0.001), (0.001, 0.0))
     fence = Geofence(
