@@ -35,6 +35,7 @@ from mission_planner.errors import InfeasiblePlan, InvalidOption
 from mission_planner.geofence.params import fence_parameters
 from mission_planner.geofence.rally import rally_points
 from mission_planner.geofence.zones import (
+    CIRCLE_WRITTEN_GROWTH,
     INCLUSION_REACHES_M,
     MetreZone,
     exclusion_zone,
@@ -533,7 +534,9 @@ def _lonlat_zone(zone: MetreZone, area: object) -> FenceZone:
         # the metres of a UTM zone are at most 0.1 % off the ground's: a circle is drawn
         # 0.1 % larger so that it still holds its island
         return FenceZone(
-            zone.inclusion, center=(float(lat[0]), float(lon[0])), radius_m=zone.radius_m * 1.001
+            zone.inclusion,
+            center=(float(lat[0]), float(lon[0])),
+            radius_m=zone.radius_m * CIRCLE_WRITTEN_GROWTH,
         )
     xy = np.asarray(zone.polygon.exterior.coords)[:-1]
     lon, lat = to_lonlat(xy[:, 0], xy[:, 1])

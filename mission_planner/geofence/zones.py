@@ -20,7 +20,13 @@ from shapely.geometry.base import BaseGeometry
 
 from mission_planner.geofence.band import fewer_vertices, fewest_chords
 
-__all__ = ["INCLUSION_REACHES_M", "MetreZone", "exclusion_zone", "inclusion_zone"]
+__all__ = [
+    "CIRCLE_WRITTEN_GROWTH",
+    "INCLUSION_REACHES_M",
+    "MetreZone",
+    "exclusion_zone",
+    "inclusion_zone",
+]
 
 #: Slack of the containment checks (metres): chords end on the band's own edges.
 _EPS_M = 1e-3
@@ -28,6 +34,9 @@ _QUAD_SEGS = 4
 #: How far past the inner region the chain may run where the band is wide (metres): farther
 #: lets chords cut across open water, nearer follows the path. Both are tried.
 INCLUSION_REACHES_M = (100.0, 20.0)
+#: A circle is written this much larger than drawn: the metres of a UTM zone are at most
+#: 0.1 % off the ground's, and the circle must still hold its island (``net._lonlat_zone``).
+CIRCLE_WRITTEN_GROWTH = 1.001
 #: The merges of :func:`.band.fewer_vertices` are tried on a polygon over its target of at
 #: most this many times the target: they took at most two thirds off the greedy walk's
 #: vertices on Lake Jocassee's sortie fences (29 -> 11), and a whole lake's fence far over
@@ -120,7 +129,9 @@ def exclusion_zone(
     circle = shapely.minimum_bounding_circle(island)
     center = circle.centroid
     radius = float(shapely.minimum_bounding_radius(island)) + _EPS_M
-    if shapely.distance(center, keep_clear) > radius + _EPS_M:
+    # written 0.1 % larger (CIRCLE_WRITTEN_GROWTH), it must still keep off the tracks: on a
+    # large island (Lake Saimaa's 23.7 km circle) that is 24 m, more than the gap may be
+    if shapely.distance(center, keep_clear) > radius * CIRCLE_WRITTEN_GROWTH + _EPS_M:
         return MetreZone(False, center=(center.x, center.y), radius_m=radius)
     grow = min(gap / 2, max(clearance_m, np.sqrt(island.area)))
     forbidden = shapely.union(keep_clear, island.buffer(-_EPS_M, _QUAD_SEGS))

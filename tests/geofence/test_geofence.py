@@ -9,7 +9,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 import shapely
-from shapely.geometry import LineString, Polygon, box
+from shapely.geometry import LineString, Point, Polygon, box
 
 from mission_planner.errors import InfeasiblePlan, InvalidOption
 from mission_planner.geofence import FenceOptions, plan_safety_net, refuse_unfenced
@@ -78,6 +78,22 @@ def test_a_greedy_walk_there_and_back_is_no_polygon_and_the_next_chain_is_used(m
     inner = box(400, 400, 600, 600)
     zone = zones.inclusion_zone(box(0, 0, 1000, 1000), inner, 1.25, 84)
     assert len(calls) == 2 and zone is not None and zone.polygon.contains(inner)
+
+
+def test_an_island_circle_is_kept_off_the_tracks_as_written_not_only_as_drawn():
+    """A circle is written 0.1 % larger than drawn: round a 20 km island that is 20 m, so a
+    track 10 m off the drawn circle gets a polygon instead (Lake Saimaa's one track outside
+    its fence)."""
+    from mission_planner.geofence.zones import exclusion_zone
+
+    island = Point(0, 0).buffer(20_000, 64)
+    for gap, circle in ((10.0, False), (100.0, True)):
+        edge = island.exterior.bounds[2] + gap
+        track_clearance = box(edge, -500, edge + 50, 500)
+        zone = exclusion_zone(island, track_clearance, 1.25)
+        assert zone is not None and (zone.polygon is None) == circle
+        written = zone.polygon if not circle else Point(zone.center).buffer(zone.radius_m * 1.001)
+        assert not written.intersects(track_clearance)
 
 
 def test_storage_is_counted_as_ardupilot_does_and_items_read_back():
