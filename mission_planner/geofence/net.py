@@ -331,7 +331,9 @@ class FenceShape:
     #: every fence drawn, by storage and tracks: a re-cut's probes draw the fences of the
     #: pieces it keeps, and the net after the re-cut those of every sortie it left alone
     #: (Jocassee's fenced missions ask for 159 fences, 97 of them new: 16 s of drawing)
-    _fences: dict[tuple, _Fitted | _Needs] = field(default_factory=dict, compare=False, repr=False)
+    _fences: dict[tuple, _Fitted | _Needs | None] = field(
+        default_factory=dict, compare=False, repr=False
+    )
 
     @classmethod
     def of(cls, result: object, options: FenceOptions) -> FenceShape:
